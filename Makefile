@@ -1,0 +1,41 @@
+# Quick start: `make reproduce` (set up, then the main job) and `make test` (all tests).
+# Either creates the virtual environment on first use.
+PYTHON ?= python3
+VENV ?= .venv
+PY := $(VENV)/bin/python
+STAMP := $(VENV)/.installed-stamp
+
+.PHONY: reproduce test lint lab notebooks benchmark data clean
+
+$(STAMP): pyproject.toml
+	test -x $(PY) || $(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet --upgrade pip
+	$(PY) -m pip install --quiet -e ".[test]"
+	touch $(STAMP)
+
+reproduce: $(STAMP)
+	$(PY) -m discrete_actions summary --data data/experiences.npz
+
+test: $(STAMP)
+	$(PY) -m ruff check discrete_actions tests benchmarks tools notebooks
+	$(PY) -m pytest tests --nbval notebooks --nbval-sanitize-with notebooks/sanitize.cfg
+
+lint: $(STAMP)
+	$(PY) -m ruff check discrete_actions tests benchmarks tools notebooks
+
+lab: $(STAMP)
+	$(VENV)/bin/jupyter lab notebooks
+
+# Re-execute every notebook in place so the committed outputs are what the library prints now.
+notebooks: $(STAMP)
+	$(PY) tools/execute_notebooks.py notebooks/*.ipynb
+
+benchmark: $(STAMP)
+	$(PY) benchmarks/bench_simulator.py
+
+# Regenerate the shipped experience set (tests/test_data.py checks it matches).
+data: $(STAMP)
+	$(PY) -m discrete_actions simulate --seed 0 --out data/experiences.npz
+
+clean:
+	rm -rf $(VENV) results .pytest_cache

@@ -1,0 +1,205 @@
+"""A Pioneer-1-like differential-drive robot in the pen, stepped every 10 ms (paper 3.1).
+
+Geometry and sensors follow METHOD.md section 1: a 500 x 400 mm base, wheelbase 0.33 m, wheel
+speeds in mm/s within [-400, 400], seven sonars at -90, -30, -15, 0, 15, 30, 90 degrees. The
+robot is driven *through the physics*: a kinematic "motor" body moves at the commanded velocity
+and pulls the robot with force-limited joints, so a wall or a heavy object simply stops it.
+The sensors are the robot's own odometry: wheel velocities from what the wheels actually did
+(a robot pinned against a wall reads near zero), with noise and a small calibration error, and
+a heading dead-reckoned from them, which therefore drifts.
+
+Convention: r > l turns the robot left (counter-clockwise, positive rotational velocity).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+import pymunk
+
+from .checks import DiscreteActionsError, check_float, check_int
+from .world import CAT_ROBOT, PenSpec, build_pen
+
+CHANNELS = (
+    "heading",
+    "right_wheel_velocity",
+    "left_wheel_velocity",
+    "translational_velocity",
+    "rotational_velocity",
+)
+CHANNEL_UNITS = ("deg", "mm/s", "mm/s", "mm/s", "deg/s")
+MAX_WHEEL_SPEED = 400.0  # mm/s
+DT = 0.01  # s, the paper's sampling period
+
+
+@dataclass(frozen=True)
+class RobotSpec:
+    """The robot's body, motors and sensors (SI units unless the name says otherwise)."""
+
+    length: float = 0.50
+    width: float = 0.40
+    wheelbase: float = 0.33
+    mass: float = 9.0
+    max_accel: float = 1.0  # m/s^2 the motors can give the bare robot
+    max_angular_accel: float = 8.0  # rad/s^2
+    sonar_headings_deg: tuple[float, ...] = (-90.0, -30.0, -15.0, 0.0, 15.0, 30.0, 90.0)
+    sonar_max_range: float = 4.3
+    sonar_min_range: float = 0.10
+    sonar_noise: float = 0.01  # m, standard deviation
+    # The ring fires its transducers in turn; each reading is held until it fires again.
+    sonars_per_tick: int = 2
+    wheel_noise: float = 4.0  # mm/s, standard deviation of each encoder reading
+    # Encoder calibration (right, left): unequal scales make dead-reckoned heading drift.
+    wheel_scale: tuple[float, float] = (1.0, 0.99)
+
+    def __post_init__(self) -> None:
+        check_float("wheelbase", self.wheelbase, 0.05, 2.0)
+        check_float("mass", self.mass, 0.1, 1000.0)
+        check_int("sonars_per_tick", self.sonars_per_tick, 1, len(self.sonar_headings_deg))
+        check_float("wheel_noise", self.wheel_noise, 0.0, 100.0)
+        check_float("sonar_noise", self.sonar_noise, 0.0, 1.0)
+
+
+@dataclass
+class Simulator:
+    """The robot in its pen: ``step(r, l)`` advances one 10 ms tick.
+
+    After each step, ``sensors`` (the five recorded channels, see ``CHANNELS``), ``sonar``
+    (seven ranges in metres) and ``pose`` (true x, y in metres and theta in radians, for plots
+    only: the robot itself never sees it) describe the new state. All randomness (layout, start,
+    noise) comes from ``seed``.
+    """
+
+    seed: int = 0
+    pen: PenSpec = field(default_factory=PenSpec)
+    robot: RobotSpec = field(default_factory=RobotSpec)
+
+    def __post_init__(self) -> None:
+        check_int("seed", self.seed, 0)
+        self.reset(self.seed)
+
+    # -- public API -------------------------------------------------------------------------
+    def reset(self, seed: int | None = None) -> None:
+        """Rebuild the pen and put the robot at its centre, facing a random direction."""
+        if seed is not None:
+            self.seed = check_int("seed", seed, 0)
+        layout_ss, start_ss, noise_ss = np.random.SeedSequence(self.seed).spawn(3)
+        self._noise_rng = np.random.default_rng(noise_ss)
+        space = pymunk.Space()
+        space.gravity = (0.0, 0.0)
+        space.iterations = 10
+        self.objects = build_pen(space, self.pen, np.random.default_rng(layout_ss))
+
+        spec = self.robot
+        body = pymunk.Body(spec.mass, pymunk.moment_for_box(spec.mass, (spec.length, spec.width)))
+        body.position = (self.pen.size / 2, self.pen.size / 2)
+        body.angle = float(np.random.default_rng(start_ss).uniform(-np.pi, np.pi))
+        shape = pymunk.Poly.create_box(body, (spec.length, spec.width), radius=0.005)
+        shape.friction = 0.6
+        shape.filter = pymunk.ShapeFilter(categories=CAT_ROBOT)
+        motor = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
+        drive = pymunk.PivotJoint(motor, body, (0, 0), (0, 0))
+        drive.max_bias = 0.0  # correct velocity only: a motor, not a spring
+        drive.max_force = spec.mass * spec.max_accel
+        steer = pymunk.GearJoint(motor, body, 0.0, 1.0)
+        steer.max_bias = 0.0
+        steer.max_force = body.moment * spec.max_angular_accel
+        space.add(body, shape, motor, drive, steer)
+        self.space, self.body, self._motor = space, body, motor
+
+        self.time = 0.0
+        self._heading = 0.0  # dead-reckoned, degrees; the robot's own frame starts at 0
+        self._sensors = [0.0] * 5
+        self._headings = [math.radians(h) for h in spec.sonar_headings_deg]
+        # Distance from the body centre to its edge along each sonar heading.
+        hl, hw = spec.length / 2, spec.width / 2
+        self._edge = [
+            min(hl / max(abs(math.cos(a)), 1e-9), hw / max(abs(math.sin(a)), 1e-9)) for a in self._headings
+        ]
+        self._sonar_filter = pymunk.ShapeFilter(mask=pymunk.ShapeFilter.ALL_MASKS() ^ CAT_ROBOT)
+        self._next_sonar = 0
+        self._block = 0
+        self._draw_noise()
+        self._sonar = [spec.sonar_max_range] * len(self._headings)
+        for j in range(len(self._headings)):
+            self._fire(j)
+
+    def step(self, r: float, l: float) -> None:
+        """Command wheel speeds ``r``, ``l`` (mm/s, each in [-400, 400]) for one tick."""
+        if not (-MAX_WHEEL_SPEED <= r <= MAX_WHEEL_SPEED):
+            raise DiscreteActionsError(f"r must be in [-400, 400] mm/s, got {r!r}")
+        if not (-MAX_WHEEL_SPEED <= l <= MAX_WHEEL_SPEED):
+            raise DiscreteActionsError(f"l must be in [-400, 400] mm/s, got {l!r}")
+        b = self.robot.wheelbase
+        body = self.body
+        th = body.angle
+        v = (r + l) / 2000.0  # m/s
+        self._motor.velocity = (v * math.cos(th), v * math.sin(th))
+        self._motor.angular_velocity = (r - l) / (1000.0 * b)
+        self.space.step(DT)
+        self.time += DT
+
+        # Odometry: encoders see what the wheels really did.
+        th = body.angle
+        vx, vy = body.velocity
+        v_true = vx * math.cos(th) + vy * math.sin(th)
+        w_true = body.angular_velocity
+        k = self._k
+        if k == len(self._wheel_noise):
+            self._draw_noise()
+            k = 0
+        n_r, n_l = self._wheel_noise[k]
+        sr, sl = self.robot.wheel_scale
+        r_m = 1000.0 * (v_true + w_true * b / 2) * sr + n_r
+        l_m = 1000.0 * (v_true - w_true * b / 2) * sl + n_l
+        rot = math.degrees((r_m - l_m) / (1000.0 * b))
+        heading = self._heading + rot * DT
+        self._heading = (heading + 180.0) % 360.0 - 180.0
+        self._sensors = [self._heading, r_m, l_m, (r_m + l_m) / 2, rot]
+
+        n = len(self._headings)
+        for _ in range(self.robot.sonars_per_tick):
+            self._fire(self._next_sonar)
+            self._next_sonar = (self._next_sonar + 1) % n
+        self._k = k + 1
+
+    @property
+    def sensors(self) -> np.ndarray:
+        """The five recorded channels, in the order of ``CHANNELS``."""
+        return np.array(self._sensors)
+
+    @property
+    def sonar(self) -> np.ndarray:
+        """The seven sonar ranges in metres (headings in ``RobotSpec.sonar_headings_deg``)."""
+        return np.array(self._sonar)
+
+    @property
+    def pose(self) -> np.ndarray:
+        """True pose (x, y in metres, theta in radians): for plots, never for the robot."""
+        x, y = self.body.position
+        return np.array([x, y, self.body.angle])
+
+    # -- internals --------------------------------------------------------------------------
+    def _draw_noise(self) -> None:
+        # Noise drawn in blocks: one Generator call per 1024 ticks instead of one per tick.
+        spec = self.robot
+        self._wheel_noise = self._noise_rng.normal(0.0, spec.wheel_noise, (1024, 2)).tolist()
+        self._sonar_noise = self._noise_rng.normal(0.0, spec.sonar_noise, 1024).tolist()
+        self._k = 0
+
+    def _fire(self, j: int) -> None:
+        spec = self.robot
+        x, y = self.body.position
+        a = self.body.angle + self._headings[j]
+        c, s = math.cos(a), math.sin(a)
+        e = self._edge[j]
+        rmax = spec.sonar_max_range
+        hit = self.space.segment_query_first(
+            (x + e * c, y + e * s), (x + (e + rmax) * c, y + (e + rmax) * s), 0.0, self._sonar_filter
+        )
+        d = rmax if hit is None else hit.alpha * rmax
+        self._block = (self._block + 1) % 1024
+        d += self._sonar_noise[self._block]
+        self._sonar[j] = min(max(d, spec.sonar_min_range), rmax)

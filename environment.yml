@@ -1,0 +1,26 @@
+# conda / mamba / Binder environment. Keep in step with pyproject.toml
+# (tests/test_packaging.py checks that both list the same packages).
+name: discrete-actions
+channels:
+  - conda-forge
+dependencies:
+  - python>=3.10
+  - pip
+  - numpy>=1.24
+  - scipy>=1.10
+  - numba>=0.58
+  - pymunk>=6.6
+  - matplotlib>=3.7
+  - tslearn>=0.6
+  - jupyterlab>=4.0
+  - ipywidgets>=8.0
+  # tests
+  - pytest>=7.4
+  - nbval>=0.10
+  - hypothesis>=6.80
+  - ruff>=0.4
+  - nbformat>=5.9
+  - nbclient>=0.8
+  - ipykernel>=6.25
+  - pip:
+      - -e .

@@ -1,0 +1,118 @@
+"""The simulated robot obeys physics: walls stop it, objects move, turns go the right way."""
+
+import math
+
+import numpy as np
+import pytest
+
+from discrete_actions.checks import DiscreteActionsError
+from discrete_actions.robot import Simulator
+from discrete_actions.world import PenSpec
+
+
+def empty_pen_sim(seed: int = 0) -> Simulator:
+    return Simulator(seed=seed, pen=PenSpec(n_light=0, n_heavy=0))
+
+
+def face(sim: Simulator, angle: float) -> None:
+    sim.body.angle = angle
+    sim.body.velocity = (0, 0)
+    sim.body.angular_velocity = 0
+
+
+def test_wall_stops_the_robot_while_its_command_does_not():
+    sim = empty_pen_sim()
+    face(sim, 0.0)  # facing +x, 2.25 m from the wall (minus half the body)
+    command = 200.0
+    v, contact = [], None
+    for t in range(2000):
+        sim.step(command, command)
+        v.append(sim.sensors[3])
+        if contact is None and sim.pose[0] > sim.pen.size - sim.robot.length / 2 - 0.03:
+            contact = t
+    assert contact is not None, "the robot never reached the wall"
+    after = np.array(v[contact + 50 :])  # half a second after contact
+    assert np.abs(after).mean() < 0.1 * command
+    assert np.mean(v[50:contact]) > 0.9 * command  # it was moving before the wall
+
+
+def test_robot_pushes_a_light_object():
+    sim = Simulator(seed=0, pen=PenSpec(n_light=1, n_heavy=0))
+    obj = sim.objects[0]
+    start = np.array(obj.position)
+    # Put the object straight ahead of the robot.
+    x, y, _ = sim.pose
+    obj.position = (x + 0.6, y)
+    start = np.array(obj.position)
+    face(sim, 0.0)
+    for _ in range(400):
+        sim.step(150, 150)
+    assert np.array(obj.position)[0] - start[0] > 0.2
+
+
+def test_heavy_object_stops_the_robot():
+    sim = Simulator(seed=0, pen=PenSpec(n_light=0, n_heavy=1))
+    obj = sim.objects[0]
+    x, y, _ = sim.pose
+    obj.position = (x + 0.6, y)
+    obj.angle = 0.0
+    start = np.array(obj.position)
+    face(sim, 0.0)
+    for _ in range(400):
+        sim.step(150, 150)
+    assert np.linalg.norm(np.array(obj.position) - start) < 0.05
+    assert abs(sim.sensors[3]) < 15
+
+
+@pytest.mark.parametrize("r, l, sign", [(150, 50, +1), (50, 150, -1), (100, -100, +1)])
+def test_r_greater_than_l_turns_left(r, l, sign):
+    sim = empty_pen_sim()
+    th0 = sim.pose[2]
+    for _ in range(100):
+        sim.step(r, l)
+    rot = sim.sensors[4]
+    assert np.sign(rot) == sign
+    assert np.sign(sim.pose[2] - th0) == sign
+    # Rotational velocity matches (r - l) / b in deg/s within noise.
+    assert rot == pytest.approx(math.degrees((r - l) / 330.0), abs=3.0)
+
+
+def test_odometry_heading_is_dead_reckoned_and_drifts():
+    sim = empty_pen_sim()
+    th0 = sim.pose[2]
+    for _ in range(300):
+        sim.step(120, -120)
+    true_turn = math.degrees(sim.pose[2] - th0)
+    measured = sim.sensors[0]
+    wrapped = (true_turn + 180) % 360 - 180
+    assert measured == pytest.approx(wrapped, abs=20)  # close, but from odometry
+    assert measured != pytest.approx(wrapped, abs=1e-6)
+
+
+def test_sonar_reads_distance_to_the_wall():
+    sim = empty_pen_sim()
+    face(sim, 0.0)
+    sim.step(0, 0)
+    for _ in range(5):  # let the ring fire every transducer
+        sim.step(0, 0)
+    front = sim.sonar[3]
+    expected = sim.pen.size - sim.pose[0] - sim.robot.length / 2
+    assert front == pytest.approx(expected, abs=0.06)
+    assert sim.sonar.shape == (7,)
+
+
+@pytest.mark.parametrize("r, l", [(401, 0), (0, -400.5), (float("nan"), 0)])
+def test_step_rejects_wheel_speeds_out_of_range(r, l):
+    sim = empty_pen_sim()
+    with pytest.raises(DiscreteActionsError, match=r"\[-400, 400\]"):
+        sim.step(r, l)
+
+
+def test_same_seed_same_run():
+    a, b = Simulator(seed=3), Simulator(seed=3)
+    for _ in range(200):
+        a.step(100, 40)
+        b.step(100, 40)
+    assert np.array_equal(a.sensors, b.sensors) and np.array_equal(a.pose, b.pose)
+    c = Simulator(seed=4)
+    assert not np.array_equal(a.pose, c.pose)

@@ -1,0 +1,40 @@
+"""Re-execute notebooks in place, in order, and strip widget state before they are committed.
+
+    python tools/execute_notebooks.py notebooks/*.ipynb
+
+Used by `make notebooks`. A notebook is product: its committed outputs are what the library
+prints now. ``metadata.widgets`` (widget state, which changes every run) is removed.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from pathlib import Path
+
+import nbformat
+from nbclient import NotebookClient
+
+
+def execute(path: Path) -> float:
+    nb = nbformat.read(path, as_version=4)
+    t0 = time.perf_counter()
+    NotebookClient(
+        nb, timeout=900, kernel_name="python3", resources={"metadata": {"path": str(path.parent)}}
+    ).execute()
+    elapsed = time.perf_counter() - t0
+    nb.metadata.pop("widgets", None)
+    for cell in nb.cells:
+        cell.metadata.pop("execution", None)
+    nbformat.write(nb, path)
+    return elapsed
+
+
+def main(paths: list[str]) -> int:
+    for p in sorted(paths):
+        print(f"{p}: {execute(Path(p)):.1f} s", flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
