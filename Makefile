@@ -14,7 +14,7 @@ $(STAMP): pyproject.toml
 	touch $(STAMP)
 
 reproduce: $(STAMP)
-	$(PY) -m discrete_actions summary --data data/experiences.npz
+	$(PY) -m discrete_actions reproduce --data data/experiences.npz --out results
 
 test: $(STAMP)
 	$(PY) -m ruff check discrete_actions tests benchmarks tools notebooks

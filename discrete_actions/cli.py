@@ -24,6 +24,15 @@ def _nonneg_int(text: str) -> int:
     return v
 
 
+def _band(text: str) -> int | None:
+    if text.lower() == "none":
+        return None
+    try:
+        return int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be an integer radius or 'none', got {text!r}") from None
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="python -m discrete_actions",
@@ -38,6 +47,22 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--open-space", type=_nonneg_int, default=12, help="open-space runs (default 12)")
     sim.add_argument("--out", required=True, help="output .npz file (written atomically)")
 
+    rep = sub.add_parser("reproduce", help="learn the discrete actions and write the paper's figures")
+    rep.add_argument("--data", default="data/experiences.npz", help="an experience set .npz")
+    rep.add_argument("--L", type=int, default=50, help="L-sequence length in samples (default 50 = 0.5 s)")
+    rep.add_argument("--M", type=int, default=2400, help="L-sequences sampled for clustering (default 2400)")
+    rep.add_argument("--k", type=int, default=8, help="number of centroids (default 8)")
+    rep.add_argument("--band", type=_band, default=None, help="Sakoe-Chiba radius, or 'none' for full DTW")
+    rep.add_argument("--grid", type=int, default=6, help="grid cells per axis (default 6)")
+    rep.add_argument("--alpha", type=float, default=0.01, help="significance level (default 0.01)")
+    rep.add_argument("--experience-alpha", type=float, default=0.05, help="distinctive-experience level (0.05)")
+    rep.add_argument("--correction", default="none", help="none, holm or bh (default none)")
+    rep.add_argument("--test", default="randomization", help="centroid test: randomization or gtest")
+    rep.add_argument("--screen", default="all", help="centroids to analyse: all, positive or significant")
+    rep.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    rep.add_argument("--randomizations", type=int, default=5000, help="randomizations R (default 5000)")
+    rep.add_argument("--out", required=True, help="output directory")
+
     summ = sub.add_parser("summary", help="describe a recorded experience set")
     summ.add_argument("--data", default="data/experiences.npz", help="an experience set .npz")
     return parser
@@ -48,6 +73,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         if args.command == "simulate":
             return _simulate(args)
+        if args.command == "reproduce":
+            return _reproduce(args)
         if args.command == "summary":
             return _summary(args)
     except DiscreteActionsError as e:
@@ -83,4 +110,34 @@ def _summary(args: argparse.Namespace) -> int:
     from .summary import describe
 
     print(describe(load(args.data)))
+    return 0
+
+
+def _reproduce(args: argparse.Namespace) -> int:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from pathlib import Path
+
+    from . import report
+    from .experiences import load
+    from .pipeline import Config, Pipeline
+
+    cfg = Config(
+        L=args.L, M=args.M, k=args.k, band=args.band, grid=args.grid, alpha=args.alpha,
+        experience_alpha=args.experience_alpha, correction=args.correction, test=args.test,
+        screen=args.screen, seed=args.seed, randomizations=args.randomizations,
+    )  # fmt: skip
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise DiscreteActionsError(f"--out {args.out!r} exists and is not a directory")
+    t0 = time.perf_counter()
+    es = load(args.data)
+    pipe = Pipeline(es)
+    result = pipe.run(cfg)
+    report.write(result, es, out, data=args.data)
+    total = time.perf_counter() - t0
+    print(report.summary_markdown(result, es))
+    split = ", ".join(f"{k} {v:.1f} s" for k, v in pipe.timings.items())
+    print(f"reproduce took {total:.1f} s ({split}); wrote {out}/actions.json, figure1.png, figure2.png, summary.md")
     return 0

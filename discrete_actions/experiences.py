@@ -14,7 +14,6 @@ from __future__ import annotations
 import json
 import math
 import os
-import tempfile
 import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -24,6 +23,7 @@ import numpy as np
 from . import __version__
 from .checks import DiscreteActionsError, check_choice, check_float, check_int
 from .controllers import CONTROLLERS, Controller, Null, OpenSpace, Wheels
+from .files import atomic_write
 from .robot import CHANNEL_UNITS, CHANNELS, DT, RobotSpec, Simulator
 from .world import PenSpec
 
@@ -104,15 +104,11 @@ def run_experience(
     """
     duration = check_float("duration", duration, *DURATION_RANGE)
     if not isinstance(controller, (Wheels, Null, OpenSpace)):
-        raise DiscreteActionsError(
-            f"controller must be Wheels, Null or OpenSpace, got {type(controller).__name__}"
-        )
+        raise DiscreteActionsError(f"controller must be Wheels, Null or OpenSpace, got {type(controller).__name__}")
     return _run(sim, controller, duration)
 
 
-def _run(
-    sim: Simulator, controller: Controller, duration: float
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def _run(sim: Simulator, controller: Controller, duration: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     n = int(round(duration / DT))
     samples = np.empty((n, len(CHANNELS)))
     sonar = np.empty((n, len(sim.robot.sonar_headings_deg)))
@@ -150,17 +146,13 @@ def collect(
         "open_space": check_int("n_open_space", n_open_space, 0, 100_000),
     }
     if sum(counts.values()) == 0:
-        raise DiscreteActionsError(
-            "the experience set is empty: n_wheels + n_null + n_open_space must be at least 1"
-        )
+        raise DiscreteActionsError("the experience set is empty: n_wheels + n_null + n_open_space must be at least 1")
     lo, hi = (check_float("param_range", v, -400.0, 400.0) for v in param_range)
     if lo > hi:
         raise DiscreteActionsError(f"param_range must be (low, high) with low <= high, got {param_range!r}")
     dlo, dhi = (check_float("duration_range", v, *DURATION_RANGE) for v in duration_range)
     if dlo > dhi:
-        raise DiscreteActionsError(
-            f"duration_range must be (low, high) with low <= high, got {duration_range!r}"
-        )
+        raise DiscreteActionsError(f"duration_range must be (low, high) with low <= high, got {duration_range!r}")
     pen = pen or PenSpec()
     robot = robot or RobotSpec()
 
@@ -172,6 +164,7 @@ def collect(
 
     params = np.full((len(names), 2), np.nan)
     chunks: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []
+    interventions: list[int] = []
     for i, name in enumerate(names):
         duration = float(rng.uniform(dlo, dhi))
         if name == "wheels":
@@ -180,6 +173,11 @@ def collect(
         else:
             ctrl = Null() if name == "null" else OpenSpace()
         chunks.append(_run(sim, ctrl, duration))
+        if _wedged(ctrl, chunks[-1][2]):
+            # Paper 3.1: "Intervention was required once ... when the robot became stuck."
+            # Like the operator, lift it to a free spot before the next run.
+            sim.place(*sim.free_pose(rng))
+            interventions.append(i)
 
     lengths = [len(c[0]) for c in chunks]
     meta = {
@@ -192,6 +190,7 @@ def collect(
         "package_version": __version__,
         "pymunk_version": _pymunk_version(),
         "pen": {"size": pen.size, "n_light": pen.n_light, "n_heavy": pen.n_heavy},
+        "interventions": interventions,
     }
     return ExperienceSet(
         controller=names.astype("<U10"),
@@ -203,6 +202,19 @@ def collect(
         seed=seed,
         meta=meta,
     )
+
+
+WEDGED_DISTANCE = 0.02  # m
+WEDGED_TURN = math.radians(2.0)
+
+
+def _wedged(ctrl: Controller, pose: np.ndarray) -> bool:
+    """A run that asked the robot to move and left it where it was: it is wedged."""
+    if isinstance(ctrl, Null) or (isinstance(ctrl, Wheels) and max(abs(ctrl.r), abs(ctrl.l)) <= 40.0):
+        return False
+    moved = float(np.hypot(*(pose[:, :2] - pose[0, :2]).T).max())
+    turned = float(np.abs(np.unwrap(pose[:, 2]) - pose[0, 2]).max())
+    return moved < WEDGED_DISTANCE and turned < WEDGED_TURN
 
 
 def _pymunk_version() -> str:
@@ -235,21 +247,8 @@ def save(es: ExperienceSet, path: str | os.PathLike) -> Path:
         "seed": np.array(es.seed, dtype=np.int64),
         "meta": np.array(json.dumps(es.meta, sort_keys=True)),
     }
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes it private; a data file is not
-        with os.fdopen(fd, "wb") as f:
-            np.savez_compressed(f, **arrays)
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        # Whatever stopped us (an error, Ctrl-C), never leave the temporary file behind.
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+    with atomic_write(path) as f:
+        np.savez_compressed(f, **arrays)
     return path
 
 
@@ -275,9 +274,7 @@ def load(path: str | os.PathLike) -> ExperienceSet:
     except DiscreteActionsError:
         raise
     except (zipfile.BadZipFile, EOFError, OSError, ValueError, KeyError) as e:
-        raise DiscreteActionsError(
-            f"{where} is not a readable .npz archive (truncated or corrupt: {e})"
-        ) from None
+        raise DiscreteActionsError(f"{where} is not a readable .npz archive (truncated or corrupt: {e})") from None
     try:
         meta = json.loads(str(d["meta"]))
     except json.JSONDecodeError:
@@ -305,9 +302,7 @@ def _validate(es: ExperienceSet, where: str) -> None:
         raise DiscreteActionsError(f"{where}: controller must be a non-empty 1-d array of names")
     unknown = sorted(set(es.controller.tolist()) - set(CONTROLLERS))
     if unknown:
-        raise DiscreteActionsError(
-            f"{where}: unknown controller {unknown[0]!r} (valid: {', '.join(CONTROLLERS)})"
-        )
+        raise DiscreteActionsError(f"{where}: unknown controller {unknown[0]!r} (valid: {', '.join(CONTROLLERS)})")
     if es.params.shape != (n, 2):
         raise DiscreteActionsError(f"{where}: params must have shape ({n}, 2), got {es.params.shape}")
     off = es.offsets

@@ -64,9 +64,7 @@ def _shape_patch(ax: plt.Axes, shape: pymunk.Shape, **style):
     if isinstance(shape, pymunk.Circle):
         patch = Circle(tuple(shape.body.position), shape.radius, **style)
     else:
-        patch = Polygon(
-            [tuple(shape.body.local_to_world(v)) for v in shape.get_vertices()], closed=True, **style
-        )
+        patch = Polygon([tuple(shape.body.local_to_world(v)) for v in shape.get_vertices()], closed=True, **style)
     ax.add_patch(patch)
     return patch
 
@@ -107,14 +105,10 @@ def traces(samples: np.ndarray, title: str = "Sensor traces", sonar: np.ndarray 
     return fig
 
 
-def animate_run(
-    sim: Simulator, r: float, l: float, seconds: float = 8.0, every: int = 20
-) -> animation.FuncAnimation:
+def animate_run(sim: Simulator, r: float, l: float, seconds: float = 8.0, every: int = 20) -> animation.FuncAnimation:
     """Run wheels(r, l) on ``sim`` and return an animation of the pen (one frame per ``every`` ticks)."""
     frames = []
-    movable = [
-        s for s in sim.space.shapes if s.body.body_type == pymunk.Body.DYNAMIC and s.body is not sim.body
-    ]
+    movable = [s for s in sim.space.shapes if s.body.body_type == pymunk.Body.DYNAMIC and s.body is not sim.body]
     for t in range(int(round(seconds / DT))):
         if t % every == 0:
             frames.append((sim.pose, [(tuple(s.body.position), s.body.angle) for s in movable]))

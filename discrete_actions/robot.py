@@ -53,6 +53,11 @@ class RobotSpec:
     wheel_noise: float = 4.0  # mm/s, standard deviation of each encoder reading
     # Encoder calibration (right, left): unequal scales make dead-reckoned heading drift.
     wheel_scale: tuple[float, float] = (1.0, 0.99)
+    # What the wheels really do wanders around the command (motor control under load, an
+    # uneven floor): per wheel an Ornstein-Uhlenbeck process, relative and absolute parts.
+    drive_wander: float = 0.10  # relative standard deviation
+    drive_wander_abs: float = 8.0  # mm/s standard deviation
+    drive_wander_time: float = 1.0  # s, correlation time
 
     def __post_init__(self) -> None:
         check_float("wheelbase", self.wheelbase, 0.05, 2.0)
@@ -60,6 +65,9 @@ class RobotSpec:
         check_int("sonars_per_tick", self.sonars_per_tick, 1, len(self.sonar_headings_deg))
         check_float("wheel_noise", self.wheel_noise, 0.0, 100.0)
         check_float("sonar_noise", self.sonar_noise, 0.0, 1.0)
+        check_float("drive_wander", self.drive_wander, 0.0, 1.0)
+        check_float("drive_wander_abs", self.drive_wander_abs, 0.0, 100.0)
+        check_float("drive_wander_time", self.drive_wander_time, 0.01, 100.0, open_lo=True)
 
 
 @dataclass
@@ -107,7 +115,7 @@ class Simulator:
         steer.max_bias = 0.0
         steer.max_force = body.moment * spec.max_angular_accel
         space.add(body, shape, motor, drive, steer)
-        self.space, self.body, self._motor = space, body, motor
+        self.space, self.body, self._motor, self._shape = space, body, motor, shape
 
         self.time = 0.0
         self._heading = 0.0  # dead-reckoned, degrees; the robot's own frame starts at 0
@@ -115,12 +123,13 @@ class Simulator:
         self._headings = [math.radians(h) for h in spec.sonar_headings_deg]
         # Distance from the body centre to its edge along each sonar heading.
         hl, hw = spec.length / 2, spec.width / 2
-        self._edge = [
-            min(hl / max(abs(math.cos(a)), 1e-9), hw / max(abs(math.sin(a)), 1e-9)) for a in self._headings
-        ]
+        self._edge = [min(hl / max(abs(math.cos(a)), 1e-9), hw / max(abs(math.sin(a)), 1e-9)) for a in self._headings]
         self._sonar_filter = pymunk.ShapeFilter(mask=pymunk.ShapeFilter.ALL_MASKS() ^ CAT_ROBOT)
         self._next_sonar = 0
         self._block = 0
+        self._wander = [0.0, 0.0, 0.0, 0.0]
+        self._wander_a = math.exp(-DT / spec.drive_wander_time)
+        self._wander_c = math.sqrt(1.0 - self._wander_a**2)
         self._draw_noise()
         self._sonar = [spec.sonar_max_range] * len(self._headings)
         for j in range(len(self._headings)):
@@ -134,10 +143,24 @@ class Simulator:
             raise DiscreteActionsError(f"l must be in [-400, 400] mm/s, got {l!r}")
         b = self.robot.wheelbase
         body = self.body
+        k = self._k
+        if k == len(self._wheel_noise):
+            self._draw_noise()
+            k = 0
+        # Wander: x <- a x + sqrt(1 - a^2) e, unit variance, correlation time drive_wander_time.
+        a = self._wander_a
+        e = self._wander_noise[k]
+        w = self._wander
+        for i in range(4):
+            w[i] = a * w[i] + self._wander_c * e[i]
+        spec = self.robot
+        # A wheel commanded to stand still is held still: the wander is a motor's, under way.
+        r_drive = r * (1.0 + spec.drive_wander * w[0]) + (spec.drive_wander_abs * w[1] if r else 0.0)
+        l_drive = l * (1.0 + spec.drive_wander * w[2]) + (spec.drive_wander_abs * w[3] if l else 0.0)
         th = body.angle
-        v = (r + l) / 2000.0  # m/s
+        v = (r_drive + l_drive) / 2000.0  # m/s
         self._motor.velocity = (v * math.cos(th), v * math.sin(th))
-        self._motor.angular_velocity = (r - l) / (1000.0 * b)
+        self._motor.angular_velocity = (r_drive - l_drive) / (1000.0 * b)
         self.space.step(DT)
         self.time += DT
 
@@ -146,10 +169,6 @@ class Simulator:
         vx, vy = body.velocity
         v_true = vx * math.cos(th) + vy * math.sin(th)
         w_true = body.angular_velocity
-        k = self._k
-        if k == len(self._wheel_noise):
-            self._draw_noise()
-            k = 0
         n_r, n_l = self._wheel_noise[k]
         sr, sl = self.robot.wheel_scale
         r_m = 1000.0 * (v_true + w_true * b / 2) * sr + n_r
@@ -164,6 +183,37 @@ class Simulator:
             self._fire(self._next_sonar)
             self._next_sonar = (self._next_sonar + 1) % n
         self._k = k + 1
+
+    def place(self, x: float, y: float, theta: float) -> None:
+        """Lift the robot to pose (x, y, theta) at rest, as an operator would."""
+        size = self.pen.size
+        x = check_float("x", x, 0.0, size)
+        y = check_float("y", y, 0.0, size)
+        theta = check_float("theta", theta)
+        self.body.position = (x, y)
+        self.body.angle = theta
+        self.body.velocity = (0.0, 0.0)
+        self.body.angular_velocity = 0.0
+        self.space.reindex_shapes_for_body(self.body)
+
+    def is_free(self) -> bool:
+        """True if the robot's body overlaps no wall or object where it stands."""
+        return not self.space.shape_query(self._shape)
+
+    def free_pose(self, rng: np.random.Generator, attempts: int = 1000) -> tuple[float, float, float]:
+        """A random pose where the robot touches nothing (for interventions)."""
+        x0, y0, th0 = self.pose
+        margin = max(self.robot.length, self.robot.width)
+        try:
+            for _ in range(attempts):
+                x, y = rng.uniform(margin, self.pen.size - margin, 2)
+                th = float(rng.uniform(-np.pi, np.pi))
+                self.place(float(x), float(y), th)
+                if self.is_free():
+                    return float(x), float(y), th
+        finally:
+            self.place(x0, y0, th0)
+        raise DiscreteActionsError("could not find a free place for the robot: the pen is too crowded")
 
     @property
     def sensors(self) -> np.ndarray:
@@ -187,6 +237,7 @@ class Simulator:
         spec = self.robot
         self._wheel_noise = self._noise_rng.normal(0.0, spec.wheel_noise, (1024, 2)).tolist()
         self._sonar_noise = self._noise_rng.normal(0.0, spec.sonar_noise, 1024).tolist()
+        self._wander_noise = self._noise_rng.normal(0.0, 1.0, (1024, 4)).tolist()
         self._k = 0
 
     def _fire(self, j: int) -> None:

@@ -40,7 +40,7 @@ class PenSpec:
     heavy_size: tuple[float, float] = (0.15, 0.30)
     heavy_mass: float = 40.0
     ground_friction: float = 0.5
-    wall_friction: float = 0.7
+    wall_friction: float = 0.2  # plastic bumper on a painted wall: the robot slides along it
     margin: float = 0.5  # keep objects this far from the walls and the pen centre
 
     def __post_init__(self) -> None:

@@ -1,7 +1,9 @@
 """The command line: simulate works, bad input is one line and a non-zero exit."""
 
+import json
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -18,9 +20,7 @@ def run(*args):
 
 def test_simulate_writes_a_loadable_file(tmp_path):
     out = tmp_path / "e.npz"
-    res = run(
-        "simulate", "--seed", "2", "--wheels", "3", "--null", "1", "--open-space", "1", "--out", str(out)
-    )
+    res = run("simulate", "--seed", "2", "--wheels", "3", "--null", "1", "--open-space", "1", "--out", str(out))
     assert res.returncode == 0, res.stderr
     es = load(out)
     assert es.counts() == {"wheels": 3, "null": 1, "open_space": 1}
@@ -63,3 +63,56 @@ def test_summary_of_the_shipped_data(capsys):
     out = capsys.readouterr().out
     assert "120 experiences" in out and "| wheels | 96 |" in out
     assert np.isfinite(load("data/experiences.npz").samples).all()
+
+
+@pytest.fixture(scope="module")
+def planted_file(tmp_path_factory):
+    sys.path.insert(0, str(Path(__file__).parent))
+    from planted import planted_set
+
+    from discrete_actions.experiences import save
+
+    return save(planted_set(seed=2), tmp_path_factory.mktemp("planted") / "planted.npz")
+
+
+CHEAP = ["--L", "20", "--M", "300", "--k", "4", "--band", "3", "--randomizations", "500"]
+
+
+def test_reproduce_writes_everything_and_is_deterministic(planted_file, tmp_path):
+    outs = []
+    for name in ("a", "b"):
+        res = run("reproduce", "--data", str(planted_file), *CHEAP, "--out", str(tmp_path / name))
+        assert res.returncode == 0, res.stderr
+        outs.append(tmp_path / name)
+    for f in ("actions.json", "figure1.png", "figure2.png", "summary.md"):
+        assert (outs[0] / f).stat().st_size > 0
+    assert (outs[0] / "actions.json").read_bytes() == (outs[1] / "actions.json").read_bytes()
+    doc = json.loads((outs[0] / "actions.json").read_text())
+    assert doc["config"]["k"] == 4 and doc["config"]["band"] == 3
+    assert len(doc["centroids"]) == 4
+    assert {"wheels", "null", "open_space"} <= set(doc["centroids"][0])
+    assert doc["actions"], "the planted regions should be found"
+    for a in doc["actions"]:
+        assert {"controller", "centroid", "p_value", "n_experiences", "label", "outcome_label", "cells"} <= set(a)
+        assert 0 < a["p_value"] < 0.01
+        for c in a["cells"]:
+            assert len(c["r"]) == 2 and len(c["l"]) == 2 and 0 < c["p_value"] <= 1
+    assert "significant wheels actions" in (outs[0] / "summary.md").read_text()
+
+
+@pytest.mark.parametrize(
+    "args, needle",
+    [
+        (["--grid", "0"], "grid"),
+        (["--alpha", "1.5"], "alpha"),
+        (["--correction", "bonf"], "correction"),
+        (["--L", "100000"], "L must be at most"),
+        (["--k", "301"], "k must be at most"),
+        (["--band", "wide"], "--band"),
+    ],
+)
+def test_reproduce_bad_input(planted_file, tmp_path, args, needle):
+    res = run("reproduce", "--data", str(planted_file), *CHEAP, *args, "--out", str(tmp_path / "o"))
+    assert res.returncode != 0
+    assert "Traceback" not in res.stderr and needle in res.stderr
+    assert not (tmp_path / "o" / "actions.json").exists()

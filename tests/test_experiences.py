@@ -9,7 +9,8 @@ import pytest
 from discrete_actions import experiences as ex
 from discrete_actions.checks import DiscreteActionsError
 from discrete_actions.controllers import Null, OpenSpace, Wheels, make_controller
-from discrete_actions.robot import Simulator
+from discrete_actions.robot import RobotSpec, Simulator
+from discrete_actions.world import PenSpec
 
 
 @pytest.fixture(scope="module")
@@ -38,8 +39,9 @@ def test_collect_is_deterministic(small):
 
 
 def test_robot_continues_from_where_the_last_run_left_it(small):
-    ends = small.pose[small.offsets[1:-1] - 1, :2]
-    starts = small.pose[small.offsets[1:-1], :2]
+    carried_on = np.setdiff1d(np.arange(small.n - 1), small.meta["interventions"])
+    ends = small.pose[small.offsets[1:][carried_on] - 1, :2]
+    starts = small.pose[small.offsets[1:][carried_on], :2]
     assert np.abs(ends - starts).max() < 0.01
 
 
@@ -206,3 +208,29 @@ def test_save_checks_its_path(small, tmp_path):
         ex.save(small, tmp_path / "e.csv")
     with pytest.raises(DiscreteActionsError, match="does not exist"):
         ex.save(small, tmp_path / "no" / "e.npz")
+
+
+def test_a_wedged_robot_is_freed_like_the_papers_operator_did():
+    steady = RobotSpec(drive_wander=0.0, drive_wander_abs=0.0)  # square against the wall: truly stuck
+    sim = Simulator(seed=0, pen=PenSpec(n_light=0, n_heavy=0), robot=steady)
+    sim.place(sim.pen.size - sim.robot.length / 2 - 0.01, 2.5, 0.0)  # nose against the east wall
+    ctrl = Wheels(150, 150)
+    _, _, pose = ex.run_experience(sim, ctrl, 10)
+    assert ex._wedged(ctrl, pose)  # pushed for 10 s and went nowhere
+    assert not ex._wedged(Null(), pose)  # standing still is what null is for
+    x, y, th = sim.free_pose(np.random.default_rng(0))
+    sim.place(x, y, th)
+    assert sim.is_free()
+    _, _, pose = ex.run_experience(sim, Wheels(150, 60), 10)
+    assert not ex._wedged(Wheels(150, 60), pose)
+
+
+def test_interventions_are_recorded(small):
+    assert isinstance(small.meta["interventions"], list)
+    for i in small.meta["interventions"]:  # after an intervention the next run starts elsewhere
+        assert np.hypot(*(small.pose[small.offsets[i + 1]] - small.pose[small.offsets[i + 1] - 1])[:2]) > 0.01
+
+
+def test_place_checks_its_input():
+    with pytest.raises(DiscreteActionsError, match="x must be in"):
+        Simulator(0).place(9.0, 1.0, 0.0)

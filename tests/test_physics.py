@@ -6,12 +6,14 @@ import numpy as np
 import pytest
 
 from discrete_actions.checks import DiscreteActionsError
-from discrete_actions.robot import Simulator
+from discrete_actions.robot import RobotSpec, Simulator
 from discrete_actions.world import PenSpec
 
+STEADY = RobotSpec(drive_wander=0.0, drive_wander_abs=0.0)  # exact kinematics, for checking them
 
-def empty_pen_sim(seed: int = 0) -> Simulator:
-    return Simulator(seed=seed, pen=PenSpec(n_light=0, n_heavy=0))
+
+def empty_pen_sim(seed: int = 0, robot: RobotSpec = STEADY) -> Simulator:
+    return Simulator(seed=seed, pen=PenSpec(n_light=0, n_heavy=0), robot=robot)
 
 
 def face(sim: Simulator, angle: float) -> None:
@@ -21,7 +23,7 @@ def face(sim: Simulator, angle: float) -> None:
 
 
 def test_wall_stops_the_robot_while_its_command_does_not():
-    sim = empty_pen_sim()
+    sim = empty_pen_sim()  # head-on: the steady drive keeps it square to the wall
     face(sim, 0.0)  # facing +x, 2.25 m from the wall (minus half the body)
     command = 200.0
     v, contact = [], None
@@ -116,3 +118,26 @@ def test_same_seed_same_run():
     assert np.array_equal(a.sensors, b.sensors) and np.array_equal(a.pose, b.pose)
     c = Simulator(seed=4)
     assert not np.array_equal(a.pose, c.pose)
+
+
+def test_drive_wanders_around_the_command():
+    sim = empty_pen_sim(robot=RobotSpec())
+    v = []
+    for _ in range(600):
+        sim.step(150, 150)
+        v.append(sim.sensors[3])
+    v = np.array(v[100:])
+    assert abs(v.mean() - 150) < 25  # on average what was asked
+    assert 3 < v.std() < 40  # but not steady
+    # Correlated over time: neighbouring ticks agree far more than white noise would.
+    d = v - v.mean()
+    assert np.corrcoef(d[:-10], d[10:])[0, 1] > 0.3
+
+
+def test_a_robot_told_to_stand_still_stands_still():
+    sim = Simulator(seed=1, pen=PenSpec(n_light=0, n_heavy=0))  # default, wandering drive
+    start = sim.pose
+    for _ in range(1500):
+        sim.step(0.0, 0.0)
+    assert np.hypot(*(sim.pose[:2] - start[:2])) < 0.005
+    assert abs(sim.pose[2] - start[2]) < 0.01

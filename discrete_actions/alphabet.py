@@ -1,0 +1,76 @@
+"""The alphabet of outcomes: DTW k-means centroids, and tokenizing with them (paper 2.2).
+
+The k centroids of a DTW k-means clustering of the L-sequences discretise the sensor space:
+each stands for the L-sequences most similar to it, so any experience can be written as a
+string of centroid labels. Clustering uses tslearn's ``TimeSeriesKMeans`` (DBA barycenters,
+multivariate DTW as tslearn defines it); full DTW by default, or a Sakoe-Chiba band.
+"""
+
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass
+
+import numpy as np
+
+from .checks import DiscreteActionsError, check_int
+
+
+@dataclass(frozen=True)
+class Alphabet:
+    """k centroids (k, L, 5) in scaled units, with the clustering's inertia and iterations."""
+
+    centroids: np.ndarray
+    inertia: float
+    n_iter: int
+    band: int | None
+
+    @property
+    def k(self) -> int:
+        return len(self.centroids)
+
+
+def _metric_params(band: int | None) -> dict:
+    if band is None:
+        return {}
+    return {"global_constraint": "sakoe_chiba", "sakoe_chiba_radius": int(band)}
+
+
+def check_band(band: int | None, L: int) -> int | None:
+    """``None`` (full DTW) or a Sakoe-Chiba radius in [0, L - 1]."""
+    return None if band is None else check_int("band", band, 0, L - 1)
+
+
+def fit(windows: np.ndarray, k: int = 8, band: int | None = None, seed: int = 0, max_iter: int = 10) -> Alphabet:
+    """Cluster ``windows`` (M, L, d) into ``k`` clusters with DTW k-means (tslearn)."""
+    from tslearn.clustering import TimeSeriesKMeans
+
+    if windows.ndim != 3 or len(windows) == 0:
+        raise DiscreteActionsError(f"windows must be a non-empty (M, L, d) array, got shape {windows.shape}")
+    k = check_int("k", k, 1, len(windows))
+    band = check_band(band, windows.shape[1])
+    max_iter = check_int("max_iter", max_iter, 1, 1000)
+    km = TimeSeriesKMeans(
+        n_clusters=k, metric="dtw", max_iter=max_iter, random_state=seed, metric_params=_metric_params(band)
+    )
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # tslearn warns about empty clusters and h5py
+        km.fit(windows)
+    return Alphabet(
+        centroids=np.asarray(km.cluster_centers_, dtype=np.float64),
+        inertia=float(km.inertia_),
+        n_iter=int(km.n_iter_),
+        band=band,
+    )
+
+
+def distances(windows: np.ndarray, alphabet: Alphabet) -> np.ndarray:
+    """DTW distance (n, k) from every window to every centroid, as tslearn computes it."""
+    from tslearn.metrics import cdist_dtw
+
+    return cdist_dtw(windows, alphabet.centroids, **_metric_params(alphabet.band))
+
+
+def tokenize(windows: np.ndarray, alphabet: Alphabet) -> np.ndarray:
+    """Label each window with its nearest centroid under the clustering's DTW."""
+    return np.argmin(distances(windows, alphabet), axis=1)

@@ -1,0 +1,46 @@
+"""Distinctive experiences: in which runs does an outcome occur more than by chance? (paper 2.3)
+
+An experience is distinctive for centroid C when C labels more of its windows than C's share of
+all windows (its population density) predicts: a one-sided binomial test at its own level,
+``experience_alpha``. This is a *selection rule*, not an inference: it treats the windows of a
+run as independent and so is liberal. The test of the next step (``actions``) stays valid
+whatever rule picked the experiences, because the rule never looks at the parameters.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import stats
+
+from .checks import check_float
+
+
+@dataclass(frozen=True)
+class Distinctive:
+    """Binomial p-values (n_experiences, k) and the resulting selection at ``experience_alpha``."""
+
+    p: np.ndarray
+    experience_alpha: float
+
+    @property
+    def selected(self) -> np.ndarray:
+        """Boolean (n_experiences, k): experience i is distinctive for centroid j."""
+        return self.p < self.experience_alpha
+
+    def best(self) -> np.ndarray:
+        """Per experience, its most significant distinctive centroid, or -1 if none (Figure 1)."""
+        masked = np.where(self.selected, self.p, np.inf)
+        best = np.argmin(masked, axis=1)
+        return np.where(np.isfinite(masked.min(axis=1)), best, -1)
+
+
+def select(n: np.ndarray, experience_alpha: float = 0.05) -> Distinctive:
+    """Binomial selection over the (n_experiences, k) window-count matrix ``n``."""
+    experience_alpha = check_float("experience_alpha", experience_alpha, 0.0, 1.0, open_lo=True, open_hi=True)
+    density = n.sum(axis=0) / n.sum()  # population density of each centroid
+    per_exp = n.sum(axis=1, keepdims=True)
+    # P(X >= x), X ~ Binomial(windows of the run, density): sf(x - 1).
+    p = stats.binom.sf(n - 1, per_exp, density[None, :])
+    return Distinctive(p=np.clip(p, np.finfo(float).tiny, 1.0), experience_alpha=experience_alpha)

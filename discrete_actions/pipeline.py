@@ -1,0 +1,343 @@
+"""The whole method, end to end, with one cache (paper 2.5).
+
+``Pipeline(es).run(Config(...))`` goes from an experience set to its discrete actions. Every
+stage is cached on the configuration fields it depends on, so changing alpha or the correction
+recomputes only the final selection, changing the grid reruns only the grid tests, and changing
+k reuses the L-sequences. This is the only place in the package that caches.
+
+Stages and the fields they depend on:
+
+| stage | paper | depends on |
+|---|---|---|
+| L-sequences | 2.2 | L, M, seed |
+| alphabet (DTW k-means) | 2.2 | + k, band, max_iter |
+| tokens | 2.2 | + stride |
+| distinctive centroids | 2.2 | + test, randomizations |
+| distinctive experiences | 2.3 | tokens + experience_alpha |
+| grid tests, per centroid | 2.4 | + grid, randomizations |
+| actions | 2.4 | + alpha, correction |
+"""
+
+from __future__ import annotations
+
+import time
+from collections import OrderedDict
+from dataclasses import asdict, dataclass, field, replace
+
+import numpy as np
+
+from . import actions as act
+from . import alphabet as alph
+from . import distinctive_experiences as dexp
+from . import lsequences as lseq
+from . import naming, outcomes
+from .checks import DiscreteActionsError, check_choice, check_int
+from .experiences import ExperienceSet
+
+
+@dataclass(frozen=True)
+class Config:
+    """Every parameter of the method, with the reproduction's defaults (docs/method.md)."""
+
+    L: int = 50
+    M: int = 2400
+    k: int = 8
+    band: int | None = None
+    stride: int | None = None  # None: L, non-overlapping windows
+    max_iter: int = 10
+    test: str = "randomization"
+    screen: str = "all"  # which centroids go on to the parameter analysis (docs/method.md)
+    alpha: float = 0.01
+    experience_alpha: float = 0.05
+    grid: int = 6
+    correction: str = "none"
+    seed: int = 0
+    randomizations: int = 5000
+
+    def __post_init__(self) -> None:
+        check_int("L", self.L, 2, 100_000)
+        check_int("M", self.M, 1, 10_000_000)
+        check_int("k", self.k, 1, 10_000)
+        if self.band is not None:
+            check_int("band", self.band, 0, self.L - 1)
+        if self.stride is not None:
+            check_int("stride", self.stride, 1, self.L)
+        check_int("max_iter", self.max_iter, 1, 1000)
+        check_choice("test", self.test, outcomes.TESTS)
+        check_choice("screen", self.screen, SCREENS)
+        act.check_alpha(self.alpha, "alpha")
+        act.check_alpha(self.experience_alpha, "experience_alpha")
+        check_int("grid", self.grid, 1, 50)
+        check_choice("correction", self.correction, act.CORRECTIONS)
+        check_int("seed", self.seed, 0)
+        check_int("randomizations", self.randomizations, 1, 10_000_000)
+
+    def replace(self, **changes) -> Config:
+        return Config(**(asdict(self) | changes))
+
+
+SCREENS = ("all", "positive", "significant")
+
+STAGES = {
+    "sequences": ("L", "M", "seed"),
+    "alphabet": ("L", "M", "seed", "k", "band", "max_iter"),
+    "tokens": ("L", "M", "seed", "k", "band", "max_iter", "stride"),
+    "centroid_tests": ("L", "M", "seed", "k", "band", "max_iter", "stride", "test", "randomizations"),
+    "distinctive": ("L", "M", "seed", "k", "band", "max_iter", "stride", "experience_alpha"),
+    "grid_test": (
+        "L", "M", "seed", "k", "band", "max_iter", "stride", "experience_alpha", "grid", "randomizations",
+    ),
+}  # fmt: skip
+
+
+@dataclass(frozen=True)
+class Cell:
+    r: tuple[float, float]
+    l: tuple[float, float]
+    p_value: float
+    name: str  # the motion its centre command would be named
+
+
+@dataclass(frozen=True)
+class Action:
+    """A discrete action: the cells of one controller's parameter space that lead to an outcome."""
+
+    controller: str
+    centroid: int
+    p_value: float  # of D, after the correction
+    D: float
+    n_experiences: int
+    cells: tuple[Cell, ...]
+    label: str  # majority motion name of its cells' centres
+    purity: float  # share of its cells with that name
+    outcome_label: str  # named from the centroid's measured velocities
+
+    @property
+    def agree(self) -> bool:
+        return self.label == self.outcome_label
+
+
+@dataclass(frozen=True)
+class Result:
+    """Everything the method found for one configuration."""
+
+    config: Config
+    alphabet: alph.Alphabet
+    centroids_physical: np.ndarray  # (k, L, 5) heading change in deg, velocities in mm/s, deg/s
+    centroid_tests: outcomes.CentroidTests
+    signs: np.ndarray  # (n_controllers, k) '+', '-', '0'
+    window_counts: np.ndarray  # (n_experiences, k)
+    distinctive: dexp.Distinctive
+    grid: act.Grid
+    wheels: np.ndarray  # indices of the wheels experiences
+    tests: dict[int, act.ActionTest]  # per screened centroid
+    kl_p_adjusted: dict[int, float]
+    actions: tuple[Action, ...]
+    notes: tuple[str, ...] = field(default=())
+
+    @property
+    def outcome_labels(self) -> list[str]:
+        return [naming.name_centroid(c) for c in self.centroids_physical]
+
+
+class Pipeline:
+    """The method on one experience set, caching each stage (see the module docstring)."""
+
+    def __init__(self, es: ExperienceSet, cache_size: int = 8) -> None:
+        if not isinstance(es, ExperienceSet):
+            raise DiscreteActionsError(f"es must be an ExperienceSet, got {type(es).__name__}")
+        if not np.any(es.controller == "wheels"):
+            raise DiscreteActionsError("the data set has no wheels experiences: there is no parameter space to learn")
+        self.es = es
+        self.cache_size = check_int("cache_size", cache_size, 1, 1000)
+        self._cache: dict[str, OrderedDict] = {name: OrderedDict() for name in STAGES}
+        self.computed: list[str] = []  # stage names in the order they were computed
+        self.timings: dict[str, float] = {}  # seconds spent per stage, in total (nested stages excluded)
+
+    def with_params(self, params: np.ndarray) -> Pipeline:
+        """The same experiences with other wheels parameters (e.g. shuffled, a negative control).
+
+        Every stage before the grid tests ignores the parameters, so the new pipeline shares
+        those caches with this one and only the grid tests are recomputed.
+        """
+        params = np.asarray(params, dtype=float)
+        if params.shape != self.es.params.shape:
+            raise DiscreteActionsError(f"params must have shape {self.es.params.shape}, got {params.shape}")
+        other = Pipeline(replace(self.es, params=params), self.cache_size)
+        other._cache = {name: (store if name != "grid_test" else OrderedDict()) for name, store in self._cache.items()}
+        other.timings = self.timings
+        return other
+
+    def shuffled(self, seed: int | np.random.Generator = 0) -> Pipeline:
+        """``with_params`` with the wheels parameters permuted among the wheels experiences."""
+        rng = np.random.default_rng(seed)
+        params = self.es.params.copy()
+        w = self.es.indices("wheels")
+        params[w] = params[rng.permutation(w)]
+        return self.with_params(params)
+
+    def _cached(self, stage: str, cfg: Config, compute, extra: tuple = ()):
+        key = tuple(getattr(cfg, f) for f in STAGES[stage]) + extra
+        store = self._cache[stage]
+        if key in store:
+            store.move_to_end(key)
+            return store[key]
+        t0 = time.perf_counter()
+        before = sum(self.timings.values())
+        value = compute()
+        nested = sum(self.timings.values()) - before
+        self.timings[stage] = self.timings.get(stage, 0.0) + time.perf_counter() - t0 - nested
+        self.computed.append(stage)
+        store[key] = value
+        if len(store) > self.cache_size:
+            store.popitem(last=False)
+        return value
+
+    def check(self, cfg: Config) -> Config:
+        """Checks that need the data: L fits every experience, k at most M."""
+        lseq.check_L(self.es, cfg.L)
+        n_starts = len(lseq.valid_starts(self.es, cfg.L))
+        if cfg.M > n_starts:
+            raise DiscreteActionsError(f"M must be at most {n_starts} (the L-sequences there are), got {cfg.M}")
+        if cfg.k > cfg.M:
+            raise DiscreteActionsError(f"k must be at most M = {cfg.M} (the L-sequences to cluster), got {cfg.k}")
+        return cfg
+
+    # -- stages -------------------------------------------------------------------------------
+    def sequences(self, cfg: Config):
+        seed = np.random.SeedSequence([cfg.seed, 0])
+        return self._cached("sequences", cfg, lambda: lseq.sample(self.es, cfg.L, cfg.M, np.random.default_rng(seed)))
+
+    def alphabet(self, cfg: Config) -> alph.Alphabet:
+        def compute():
+            X, _, _ = self.sequences(cfg)
+            return alph.fit(X, cfg.k, cfg.band, cfg.seed, cfg.max_iter)
+
+        return self._cached("alphabet", cfg, compute)
+
+    def tokens(self, cfg: Config) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(labels of every window, the experience of each window, window counts (n, k))."""
+
+        def compute():
+            _, _, scaler = self.sequences(cfg)
+            windows, owner = lseq.tile(self.es, scaler, cfg.stride)
+            labels = alph.tokenize(windows, self.alphabet(cfg))
+            return labels, owner, outcomes.counts(labels, owner, self.es.n, cfg.k)
+
+        return self._cached("tokens", cfg, compute)
+
+    def centroid_tests(self, cfg: Config) -> outcomes.CentroidTests:
+        seed = np.random.SeedSequence([cfg.seed, 1])
+        return self._cached(
+            "centroid_tests",
+            cfg,
+            lambda: outcomes.test_centroids(
+                self.tokens(cfg)[2], self.es.controller, cfg.test, cfg.randomizations, np.random.default_rng(seed)
+            ),
+        )
+
+    def distinctive(self, cfg: Config) -> dexp.Distinctive:
+        return self._cached("distinctive", cfg, lambda: dexp.select(self.tokens(cfg)[2], cfg.experience_alpha))
+
+    def grid(self, cfg: Config) -> act.Grid:
+        lo, hi = self.es.meta.get("param_range", [-100.0, 200.0])
+        return act.Grid(cfg.grid, float(lo), float(hi))
+
+    def grid_test(self, cfg: Config, centroid: int) -> act.ActionTest:
+        def compute():
+            wheels = self.es.indices("wheels")
+            cells = self.grid(cfg).cell_of(self.es.params[wheels])
+            selected = self.distinctive(cfg).selected[wheels, centroid]
+            seed = np.random.SeedSequence([cfg.seed, 2, centroid])
+            return act.test_action(selected, cells, cfg.grid**2, cfg.randomizations, seed, centroid)
+
+        return self._cached("grid_test", cfg, compute, extra=(centroid,))
+
+    def screened(self, cfg: Config, ct: outcomes.CentroidTests) -> np.ndarray:
+        """Centroids that go on to the parameter analysis (a deviation, see docs/method.md).
+
+        ``significant``: the paper's rule, the positively distinctive ones (d > 0, p < alpha).
+        ``positive``: every centroid with d > 0. ``all`` (default): every centroid.
+
+        Why not the paper's rule: with 96 of 120 runs under wheels, an outcome seen in K wheels
+        runs and in no other can reach at best p = C(96, K) / C(120, K) (about 0.8^K) over
+        experiences, below 0.01 only for K >= 21, and most motions fill 10-20 runs. And an
+        outcome that another controller also causes (open_space drives forward, null sits
+        still) can have d <= 0 although some wheels parameters cause it reliably. The KL test
+        is the test of whether the parameters cause C; the screen never looks at them, so that
+        test stays valid whichever screen is used.
+        """
+        if cfg.screen == "all":
+            return np.arange(ct.d.shape[1])
+        if cfg.screen == "significant":
+            return ct.positive("wheels", cfg.alpha)
+        return np.flatnonzero(ct.d[ct.controllers.index("wheels")] > 0)
+
+    # -- the whole method ---------------------------------------------------------------------
+    def run(self, cfg: Config | None = None) -> Result:
+        """Run (or fetch from the cache) every stage for ``cfg`` and select the actions."""
+        cfg = self.check(cfg or Config())
+        alphabet = self.alphabet(cfg)
+        _, _, scaler = self.sequences(cfg)
+        physical = scaler.unscale(alphabet.centroids)
+        ct = self.centroid_tests(cfg)
+        signs = ct.signs(cfg.alpha)
+        grid = self.grid(cfg)
+        notes: list[str] = []
+        positive = self.screened(cfg, ct)
+        tests = {int(c): self.grid_test(cfg, int(c)) for c in positive}
+        for c, t in tests.items():
+            if t.m == 0:
+                notes.append(f"centroid {c}: no distinctive wheels experience, so nothing to test")
+        testable = [c for c, t in tests.items() if t.m > 0]
+        adjusted = dict(zip(testable, act.adjust(np.array([tests[c].p_value for c in testable]), cfg.correction)))
+
+        found = []
+        for c in testable:
+            t = tests[c]
+            if adjusted[c] >= cfg.alpha:
+                continue
+            nonempty = np.flatnonzero(t.N_c > 0)
+            cell_adj = act.adjust(t.cell_p[nonempty], cfg.correction)
+            keep = cell_adj < cfg.alpha
+            sig = nonempty[keep][np.argsort(cell_adj[keep], kind="stable")]  # most significant first
+            if len(sig) == 0:
+                notes.append(f"centroid {c}: D is significant (p = {adjusted[c]:.3g}) but no single cell is")
+                continue
+            adj_of = dict(zip(nonempty.tolist(), cell_adj.tolist()))
+            cells = []
+            for cell in sig:
+                rb, lb = grid.bounds(cell)
+                cells.append(Cell(rb, lb, float(adj_of[int(cell)]), naming.name_command(*grid.centre(cell))))
+            label, purity = naming.name_cells([grid.centre(cell) for cell in sig])
+            found.append(
+                Action(
+                    controller="wheels",
+                    centroid=c,
+                    p_value=float(adjusted[c]),
+                    D=t.D,
+                    n_experiences=t.m,
+                    cells=tuple(cells),
+                    label=label,
+                    purity=purity,
+                    outcome_label=naming.name_centroid(physical[c]),
+                )
+            )
+        if not found:
+            notes.append("no significant discrete action at these settings")
+        found.sort(key=lambda a: (a.p_value, a.centroid))
+        return Result(
+            config=cfg,
+            alphabet=alphabet,
+            centroids_physical=physical,
+            centroid_tests=ct,
+            signs=signs,
+            window_counts=self.tokens(cfg)[2],
+            distinctive=self.distinctive(cfg),
+            grid=grid,
+            wheels=self.es.indices("wheels"),
+            tests=tests,
+            kl_p_adjusted={int(c): float(p) for c, p in adjusted.items()},
+            actions=tuple(found),
+            notes=tuple(notes),
+        )

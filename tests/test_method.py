@@ -1,0 +1,252 @@
+"""The method's statistics and the pipeline: tests that can fail."""
+
+import json
+
+import numpy as np
+import pytest
+from planted import planted_set, region
+from scipy import stats
+
+from discrete_actions import actions as act
+from discrete_actions import distinctive_experiences as dexp
+from discrete_actions import lsequences as lseq
+from discrete_actions import naming, outcomes
+from discrete_actions.checks import DiscreteActionsError
+from discrete_actions.pipeline import Config, Pipeline
+
+CHEAP = Config(L=20, M=300, k=4, band=3, max_iter=5, randomizations=1000)
+
+
+@pytest.fixture(scope="module")
+def planted():
+    return Pipeline(planted_set(seed=0))
+
+
+# -- the KL statistic and the per-cell tests -----------------------------------------------------
+def test_kl_is_zero_for_uniform_and_positive_otherwise():
+    N_c = np.array([3.0, 2.0, 4.0, 0.0, 1.0])
+    uniform = N_c * 0.5  # the same rate in every non-empty cell
+    assert act.kl_statistic(uniform, N_c) == pytest.approx(0.0, abs=1e-12)
+    skewed = np.array([3.0, 0.0, 1.0, 0.0, 0.0])
+    assert act.kl_statistic(skewed, N_c) > 0.1
+    # Against scipy's entropy (KL) on the normalised rates.
+    rate = skewed[N_c > 0] / N_c[N_c > 0]
+    assert act.kl_statistic(skewed, N_c) == pytest.approx(stats.entropy(rate / rate.sum(), np.full(4, 0.25)))
+
+
+def test_exact_cell_p_values_match_an_independent_permutation():
+    rng = np.random.default_rng(7)
+    N, G = 60, 3
+    cells = rng.integers(0, G * G, N)
+    selected = np.zeros(N, bool)
+    selected[np.flatnonzero(cells == 4)[:4]] = True  # concentrated in cell 4
+    selected[rng.choice(np.flatnonzero(cells != 4), 4, replace=False)] = True
+    t = act.test_action(selected, cells, G * G, randomizations=200, seed=1)
+    m = int(selected.sum())
+    R = 20000
+    hits = np.zeros(G * G)
+    for _ in range(R):  # plain loop, independent of the library's vectorised draws
+        chosen = rng.choice(N, m, replace=False)
+        hits += np.bincount(cells[chosen], minlength=G * G) >= t.n_c
+    perm = (hits + 1) / (R + 1)
+    nonempty = t.N_c > 0
+    se = np.sqrt(t.cell_p * (1 - t.cell_p) / R) + 1e-12
+    assert np.all(np.abs(perm - t.cell_p)[nonempty] <= 4 * se[nonempty] + 1.0 / R)
+    assert t.cell_p[4] < 0.05  # the planted cell stands out
+
+
+def test_permutation_cell_p_tracks_the_exact_one():
+    rng = np.random.default_rng(3)
+    cells = rng.integers(0, 16, 96)
+    selected = rng.random(96) < 0.2
+    t = act.test_action(selected, cells, 16, randomizations=20000, seed=2)
+    se = np.sqrt(t.cell_p * (1 - t.cell_p) / 20000)
+    ok = t.N_c > 0
+    assert np.all(np.abs(t.cell_p_perm - t.cell_p)[ok] <= 4 * se[ok] + 2 / 20000)
+
+
+def test_kl_randomization_p_value_is_in_range_and_small_when_planted():
+    cells = np.repeat(np.arange(9), 10)
+    planted = cells == 0
+    t = act.test_action(planted, cells, 9, randomizations=2000, seed=0)
+    assert t.p_value == pytest.approx(1 / 2001)
+    spread = np.isin(np.arange(90), np.arange(0, 90, 10))  # one per cell
+    t2 = act.test_action(spread, cells, 9, randomizations=2000, seed=0)
+    assert t2.D == pytest.approx(0.0, abs=1e-12) and t2.p_value == pytest.approx(1.0)
+
+
+def test_corrections():
+    p = np.array([0.01, 0.04, 0.03, 0.5])
+    assert np.allclose(act.adjust(p, "none"), p)
+    assert np.allclose(act.adjust(p, "holm"), [0.04, 0.09, 0.09, 0.5])
+    assert np.allclose(act.adjust(p, "bh"), stats.false_discovery_control(p))
+    with pytest.raises(DiscreteActionsError, match="correction must be one of"):
+        act.adjust(p, "bonferonni")
+
+
+# -- centroid tests and distinctive experiences ----------------------------------------------------
+def test_randomization_is_calibrated_and_the_gtest_is_not():
+    """Windows of one run share an outcome: the G-test on windows is far too confident."""
+    rng = np.random.default_rng(0)
+    controller = np.array(["wheels"] * 40 + ["null"] * 20)
+    rand_rej = g_rej = total = 0
+    for rep in range(100):
+        n = np.zeros((60, 3), int)
+        n[np.arange(60), rng.integers(3, size=60)] = 30  # no controller effect; one outcome per run
+        rand = outcomes.test_centroids(n, controller, "randomization", 200, seed=rep)
+        g = outcomes.test_centroids(n, controller, "gtest")
+        assert np.all((rand.p > 0) & (rand.p <= 1)) and np.all((g.p > 0) & (g.p <= 1))
+        rand_rej += np.sum(rand.p[0] < 0.05)
+        g_rej += np.sum(g.p[0] < 0.05)
+        total += 3
+    assert rand_rej / total <= 0.05 + 3 * np.sqrt(0.05 * 0.95 / total)
+    assert g_rej / total > 0.4
+
+
+def test_signs_follow_d_and_alpha():
+    controller = np.array(["wheels"] * 30 + ["null"] * 30)
+    n = np.zeros((60, 2), int)
+    n[:30, 0] = 20
+    n[30:, 1] = 20
+    ct = outcomes.test_centroids(n, controller, randomizations=500, seed=0)
+    signs = ct.signs(0.01)
+    assert list(signs[0]) == ["+", "-"] and list(signs[1]) == ["-", "+"]
+    assert list(ct.positive("wheels", 0.01)) == [0]
+    with pytest.raises(DiscreteActionsError, match="alpha"):
+        ct.signs(1.5)
+
+
+def test_distinctive_experiences_binomial():
+    n = np.array([[10, 0], [0, 10], [5, 5], [1, 9]])
+    d = dexp.select(n, 0.05)
+    density = n.sum(0) / n.sum()
+    assert d.p[0, 0] == pytest.approx(stats.binom.sf(9, 10, density[0]))
+    assert d.selected[0, 0] and not d.selected[0, 1] and not d.selected[2].any()
+    assert list(d.best()) == [0, 1, -1, 1]
+
+
+def test_naming_rules():
+    assert naming.name_command(10, -30) == "still"
+    assert naming.name_command(-50, -80) == "backward"
+    assert naming.name_command(100, -50) == "hard-left"
+    assert naming.name_command(-50, 100) == "hard-right"
+    assert naming.name_command(150, 140) == "forward"
+    assert naming.name_command(180, 60) == "forward-left"
+    assert naming.name_command(60, 180) == "forward-right"
+    assert naming.name_outcome(0.0, 40.0) == "hard-left"  # spinning left: r > 0 > l
+    assert naming.name_cells([(180, 60), (150, 140), (170, 70)]) == ("forward-left", pytest.approx(2 / 3))
+
+
+def test_lsequence_scaling_keeps_speed_and_drops_absolute_heading():
+    es = planted_set(seed=1, n_wheels=20, n_other=4, T=300)
+    X, starts, scaler = lseq.sample(es, 30, 200, seed=0)
+    assert X.shape == (200, 30, 5)
+    assert np.allclose(X[:, 0, 0], 0.0)  # heading relative to each window's start
+    raw = lseq.unwrapped(es)
+    assert np.allclose(scaler.unscale(X)[:, :, 1:], raw[starts[:, None] + np.arange(30)][:, :, 1:])
+    # Velocities scaled globally, not per window: a fast window stays far from a slow one.
+    v = scaler.unscale(X)[:, :, 3].mean(axis=1)
+    assert np.corrcoef(v, X[:, :, 3].mean(axis=1))[0, 1] > 0.999
+
+
+# -- the planted data set, end to end -------------------------------------------------------------
+def test_planted_regions_are_recovered(planted):
+    res = planted.run(CHEAP)
+    assert len(res.actions) >= 2
+    found = set()
+    for a in res.actions:
+        regions = [region((c.r[0] + c.r[1]) / 2, (c.l[0] + c.l[1]) / 2) for c in a.cells]
+        main = max(set(regions), key=regions.count)
+        assert regions.count(main) / len(regions) >= 0.7
+        found.add(main)
+    assert {"left", "right"} <= found
+    every_p = [a.p_value for a in res.actions] + [c.p_value for a in res.actions for c in a.cells]
+    every_p += list(res.centroid_tests.p.ravel()) + list(res.distinctive.p.ravel())
+    assert all(0 < p <= 1 for p in every_p)
+
+
+def test_planted_with_shuffled_parameters_yields_nothing(planted):
+    res = planted.shuffled(seed=0).run(CHEAP)
+    assert res.actions == ()
+    assert "no significant discrete action" in " ".join(res.notes)
+
+
+def test_null_calibration_of_the_kl_test(planted):
+    """Parameters shuffled among the wheels runs: the KL test rejects at rate <= alpha + 3 SE."""
+    alpha, shuffles = 0.05, 150
+    cfg = CHEAP.replace(randomizations=400)
+    rejections, tests, empty = 0, 0, 0
+    for s in range(shuffles):
+        res = planted.shuffled(seed=100 + s).run(cfg.replace(alpha=alpha))
+        ps = [t.p_value for t in res.tests.values() if t.m > 0]
+        rejections += sum(p < alpha for p in ps)
+        tests += len(ps)
+        strict = planted.shuffled(seed=100 + s).run(cfg)  # alpha = 0.01, as reproduce
+        empty += strict.actions == ()
+    rate = rejections / tests
+    assert rate <= alpha + 3 * np.sqrt(alpha * (1 - alpha) / tests)
+    assert empty / shuffles > 0.8
+
+
+# -- the cache --------------------------------------------------------------------------------------
+def test_cache_recomputes_only_what_changed(planted):
+    p = Pipeline(planted.es)
+    p.run(CHEAP)
+    first = list(p.computed)
+    assert first[:3] == ["sequences", "alphabet", "tokens"]
+    for change in ({"alpha": 0.05}, {"correction": "holm"}):
+        p.computed.clear()
+        p.run(CHEAP.replace(**change))
+        assert p.computed == []  # statistics only: every cached stage reused
+    p.computed.clear()
+    p.run(CHEAP.replace(grid=4))
+    assert set(p.computed) == {"grid_test"}
+    p.computed.clear()
+    p.run(CHEAP.replace(k=3))
+    assert "sequences" not in p.computed and "alphabet" in p.computed
+
+
+def test_same_seed_same_result(planted, tmp_path):
+    from discrete_actions import report
+
+    a = report.to_dict(Pipeline(planted.es).run(CHEAP))
+    b = report.to_dict(Pipeline(planted.es).run(CHEAP))
+    assert json.dumps(a) == json.dumps(b)
+
+
+# -- bad input and empty results ----------------------------------------------------------------------
+@pytest.mark.parametrize(
+    "change, match",
+    [
+        ({"grid": 0}, "grid must be in"),
+        ({"alpha": 0.0}, "alpha must be in"),
+        ({"alpha": 1.0}, "alpha must be in"),
+        ({"experience_alpha": -0.1}, "experience_alpha"),
+        ({"correction": "bonferroni"}, "correction must be one of"),
+        ({"test": "t"}, "test must be one of"),
+        ({"k": 0}, "k must be in"),
+        ({"band": 30}, "band must be in"),
+    ],
+)
+def test_config_rejects_bad_values(change, match):
+    with pytest.raises(DiscreteActionsError, match=match):
+        Config(**(CHEAP.__dict__ | change))
+
+
+def test_data_dependent_checks(planted):
+    with pytest.raises(DiscreteActionsError, match="L must be at most 600"):
+        planted.run(CHEAP.replace(L=601))
+    with pytest.raises(DiscreteActionsError, match="k must be at most M = 300"):
+        planted.run(CHEAP.replace(k=301))
+    es = planted.es
+    no_wheels = es.__class__(
+        **(es.__dict__ | {"controller": np.where(es.controller == "wheels", "null", es.controller)})
+    )
+    with pytest.raises(DiscreteActionsError, match="no wheels experiences"):
+        Pipeline(no_wheels)
+
+
+def test_a_centroid_without_distinctive_experiences_is_a_normal_result():
+    cells = np.arange(10) % 3
+    t = act.test_action(np.zeros(10, bool), cells, 3, randomizations=100)
+    assert t.m == 0 and t.p_value == 1.0 and np.all(t.cell_p == 1.0)
