@@ -53,6 +53,7 @@ def build_parser() -> argparse.ArgumentParser:
     rep.add_argument("--M", type=int, default=2400, help="L-sequences sampled for clustering (default 2400)")
     rep.add_argument("--k", type=int, default=8, help="number of centroids (default 8)")
     rep.add_argument("--band", type=_band, default=None, help="Sakoe-Chiba radius, or 'none' for full DTW")
+    rep.add_argument("--engine", default="numba", help="DTW engine: numba (fast) or tslearn (reference)")
     rep.add_argument("--grid", type=int, default=6, help="grid cells per axis (default 6)")
     rep.add_argument("--alpha", type=float, default=0.01, help="significance level (default 0.01)")
     rep.add_argument("--experience-alpha", type=float, default=0.05, help="distinctive-experience level (0.05)")
@@ -126,7 +127,7 @@ def _reproduce(args: argparse.Namespace) -> int:
     cfg = Config(
         L=args.L, M=args.M, k=args.k, band=args.band, grid=args.grid, alpha=args.alpha,
         experience_alpha=args.experience_alpha, correction=args.correction, test=args.test,
-        screen=args.screen, seed=args.seed, randomizations=args.randomizations,
+        screen=args.screen, seed=args.seed, randomizations=args.randomizations, engine=args.engine,
     )  # fmt: skip
     out = Path(args.out)
     if out.exists() and not out.is_dir():

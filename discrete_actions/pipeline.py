@@ -10,7 +10,7 @@ Stages and the fields they depend on:
 | stage | paper | depends on |
 |---|---|---|
 | L-sequences | 2.2 | L, M, seed |
-| alphabet (DTW k-means) | 2.2 | + k, band, max_iter |
+| alphabet (DTW k-means) | 2.2 | + k, band, max_iter, engine |
 | tokens | 2.2 | + stride |
 | distinctive centroids | 2.2 | + test, randomizations |
 | distinctive experiences | 2.3 | tokens + experience_alpha |
@@ -45,6 +45,7 @@ class Config:
     band: int | None = None
     stride: int | None = None  # None: L, non-overlapping windows
     max_iter: int = 10
+    engine: str = "numba"  # DTW engine: numba (fast) or tslearn (the reference)
     test: str = "randomization"
     screen: str = "all"  # which centroids go on to the parameter analysis (docs/method.md)
     alpha: float = 0.01
@@ -63,6 +64,7 @@ class Config:
         if self.stride is not None:
             check_int("stride", self.stride, 1, self.L)
         check_int("max_iter", self.max_iter, 1, 1000)
+        check_choice("engine", self.engine, alph.ENGINES)
         check_choice("test", self.test, outcomes.TESTS)
         check_choice("screen", self.screen, SCREENS)
         act.check_alpha(self.alpha, "alpha")
@@ -78,16 +80,15 @@ class Config:
 
 SCREENS = ("all", "positive", "significant")
 
+_ALPHABET = ("L", "M", "seed", "k", "band", "max_iter", "engine")
 STAGES = {
     "sequences": ("L", "M", "seed"),
-    "alphabet": ("L", "M", "seed", "k", "band", "max_iter"),
-    "tokens": ("L", "M", "seed", "k", "band", "max_iter", "stride"),
-    "centroid_tests": ("L", "M", "seed", "k", "band", "max_iter", "stride", "test", "randomizations"),
-    "distinctive": ("L", "M", "seed", "k", "band", "max_iter", "stride", "experience_alpha"),
-    "grid_test": (
-        "L", "M", "seed", "k", "band", "max_iter", "stride", "experience_alpha", "grid", "randomizations",
-    ),
-}  # fmt: skip
+    "alphabet": _ALPHABET,
+    "tokens": _ALPHABET + ("stride",),
+    "centroid_tests": _ALPHABET + ("stride", "test", "randomizations"),
+    "distinctive": _ALPHABET + ("stride", "experience_alpha"),
+    "grid_test": _ALPHABET + ("stride", "experience_alpha", "grid", "randomizations"),
+}
 
 
 @dataclass(frozen=True)
@@ -211,7 +212,7 @@ class Pipeline:
     def alphabet(self, cfg: Config) -> alph.Alphabet:
         def compute():
             X, _, _ = self.sequences(cfg)
-            return alph.fit(X, cfg.k, cfg.band, cfg.seed, cfg.max_iter)
+            return alph.fit(X, cfg.k, cfg.band, cfg.seed, cfg.max_iter, cfg.engine)
 
         return self._cached("alphabet", cfg, compute)
 

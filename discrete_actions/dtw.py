@@ -1,0 +1,297 @@
+"""A fast DTW engine in numba: distances, DBA barycenters and DTW k-means (paper 2.2).
+
+It computes what tslearn computes: multivariate DTW with a squared-Euclidean local cost,
+the square root of the accumulated cost, an optional Sakoe-Chiba band |i - j| <= radius; DBA
+barycenters by Petitjean's method (tslearn's ``dtw_barycenter_averaging_petitjean``, the one
+``TimeSeriesKMeans(metric="dtw")`` uses: at most 30 iterations, tolerance 1e-5, the same path
+tie-breaking); and k-means with tslearn's loop (assign, update, stop when the inertia changes
+by less than 1e-6). ``tests/test_dtw.py`` holds it to tslearn.
+
+Why write our own: tslearn's DBA is mostly Python overhead (a list of aligned points per
+barycenter index, per iteration), and its DTW runs one pair at a time. Here the pairs run in
+parallel over the cores, a distance keeps two rows of the cost matrix, and a DBA step
+accumulates the aligned points in place. Compiled functions are cached on disk (``cache=True``)
+so a new kernel does not compile them again.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit, prange
+
+from .checks import DiscreteActionsError, check_int
+
+FULL = -1  # radius meaning "no band"
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _band_row(i, n, m, radius):
+    """Columns [lo, hi) of row i inside tslearn's Sakoe-Chiba mask (all of them if radius < 0)."""
+    if radius < 0:
+        return 0, m
+    if n > m:
+        return max(0, i - (n - m + radius)), min(m, i + radius + 1)
+    return max(0, i - radius), min(m, i + (m - n + radius) + 1)
+
+
+@njit(cache=True, nogil=True)
+def _dtw_sq(a, b, radius, prev, cur, abandon=np.inf):
+    """Accumulated squared cost of the best path, keeping two rows (buffers of length m + 1).
+
+    Early abandoning: every path crosses every row, so once a whole row exceeds ``abandon``
+    the result would too, and inf is returned at once.
+    """
+    n, m, d = a.shape[0], b.shape[0], a.shape[1]
+    for j in range(m + 1):
+        prev[j] = np.inf
+    prev[0] = 0.0
+    for i in range(n):
+        lo, hi = _band_row(i, n, m, radius)
+        for j in range(m + 1):
+            cur[j] = np.inf
+        for j in range(lo, hi):
+            dist = 0.0
+            for k in range(d):
+                diff = a[i, k] - b[j, k]
+                dist += diff * diff
+            # The minimum's value does not depend on the order: branch-free min.
+            cur[j + 1] = dist + min(min(prev[j + 1], cur[j]), prev[j])
+        if abandon < np.inf:
+            row_min = np.inf
+            for j in range(lo + 1, hi + 1):
+                row_min = min(row_min, cur[j])
+            if row_min > abandon:
+                return np.inf
+        prev, cur = cur, prev
+        prev[0] = np.inf
+    return prev[m]
+
+
+@njit(cache=True, nogil=True)
+def _acc_matrix(a, b, radius, acc):
+    """Fill ``acc`` (n + 1, m + 1) with the accumulated cost, inf outside the band (as tslearn)."""
+    n, m, d = a.shape[0], b.shape[0], a.shape[1]
+    if radius < 0:  # every inner cell gets written: only the borders need inf
+        for j in range(m + 1):
+            acc[0, j] = np.inf
+        for i in range(n + 1):
+            acc[i, 0] = np.inf
+    else:
+        for i in range(n + 1):
+            for j in range(m + 1):
+                acc[i, j] = np.inf
+    acc[0, 0] = 0.0
+    for i in range(n):
+        lo, hi = _band_row(i, n, m, radius)
+        for j in range(lo, hi):
+            dist = 0.0
+            for k in range(d):
+                diff = a[i, k] - b[j, k]
+                dist += diff * diff
+            acc[i + 1, j + 1] = dist + min(min(acc[i, j + 1], acc[i + 1, j]), acc[i, j])
+
+
+@njit(cache=True, nogil=True)
+def _path(acc, out):
+    """Backtrack the optimal path through ``acc`` (n + 1, m + 1, as ``_acc_matrix`` fills it)
+    into ``out`` (rows of (i, j)), with tslearn's tie-breaking.
+
+    Returns the path length; the path is written from the end, so it occupies the last rows.
+    """
+    acc = acc[1:, 1:]
+    i, j = acc.shape[0] - 1, acc.shape[1] - 1
+    k = out.shape[0] - 1
+    out[k, 0], out[k, 1] = i, j
+    while i > 0 or j > 0:
+        if i == 0:
+            j -= 1
+        elif j == 0:
+            i -= 1
+        else:
+            diag, up, left = acc[i - 1, j - 1], acc[i - 1, j], acc[i, j - 1]
+            if diag <= up and diag <= left:  # argmin: the first of equal minima
+                i, j = i - 1, j - 1
+            elif up <= left:
+                i -= 1
+            else:
+                j -= 1
+        k -= 1
+        out[k, 0], out[k, 1] = i, j
+    return out.shape[0] - k
+
+
+@njit(cache=True, parallel=True)
+def _cdist(X, Y, radius):
+    nx, ny, m = X.shape[0], Y.shape[0], Y.shape[1]
+    out = np.empty((nx, ny))
+    n_chunks = min(nx * ny, 256)
+    for c in prange(n_chunks):  # two row buffers per chunk, reused for its pairs
+        prev = np.empty(m + 1)
+        cur = np.empty(m + 1)
+        for p in range(c, nx * ny, n_chunks):
+            i, j = p // ny, p % ny
+            out[i, j] = math.sqrt(_dtw_sq(X[i], Y[j], radius, prev, cur))
+    return out
+
+
+@njit(cache=True, parallel=True)
+def _dba_step(X, bary, radius):
+    """One DBA iteration: (new barycenter, mean squared DTW cost of X to ``bary``)."""
+    n, L, d = X.shape
+    m = bary.shape[0]
+    maxlen = L + m - 1
+    paths = np.empty((n, maxlen, 2), dtype=np.int64)
+    lengths = np.empty(n, dtype=np.int64)
+    costs = np.empty(n)
+    n_chunks = min(n, 64)
+    for c in prange(n_chunks):  # one cost matrix per chunk, reused for its series
+        acc = np.empty((L + 1, m + 1))
+        for s in range(c, n, n_chunks):
+            _acc_matrix(X[s], bary, radius, acc)
+            costs[s] = acc[L, m]
+            lengths[s] = _path(acc, paths[s])
+    sums = np.zeros((m, d))
+    counts = np.zeros(m)
+    for s in range(n):  # sequential: a fixed summation order, as tslearn's lists
+        for p in range(maxlen - lengths[s], maxlen):
+            i, j = paths[s, p, 0], paths[s, p, 1]
+            for k in range(d):
+                sums[j, k] += X[s, i, k]
+            counts[j] += 1.0
+    for j in range(m):
+        for k in range(d):
+            sums[j, k] /= counts[j]
+    return sums, costs.sum() / n
+
+
+@njit(cache=True, parallel=True)
+def _nearest(X, Y, radius, guess):
+    """Nearest of ``Y`` for every series of ``X`` (labels, squared distances), trying
+    ``guess`` first and abandoning the rest early. Ties go to the lowest index, as argmin."""
+    nx, ny, m = X.shape[0], Y.shape[0], Y.shape[1]
+    labels = np.empty(nx, dtype=np.int64)
+    best = np.empty(nx)
+    n_chunks = min(nx, 256)
+    for c in prange(n_chunks):
+        prev = np.empty(m + 1)
+        cur = np.empty(m + 1)
+        for i in range(c, nx, n_chunks):
+            lab = guess[i]
+            b = _dtw_sq(X[i], Y[lab], radius, prev, cur, np.inf)
+            for j in range(ny):
+                if j == lab:
+                    continue
+                d = _dtw_sq(X[i], Y[j], radius, prev, cur, b)
+                if d < b or (d == b and j < lab):
+                    b, lab = d, j
+            labels[i] = lab
+            best[i] = b
+    return labels, best
+
+
+def nearest(X: np.ndarray, Y: np.ndarray, band: int | None = None, guess: np.ndarray | None = None):
+    """(index of the nearest of ``Y``, its DTW distance) for every series of ``X``.
+
+    The same answer as ``cdist(X, Y).argmin(axis=1)``, faster: with a good ``guess`` (say
+    the previous labels) most other candidates are abandoned after a few rows.
+    """
+    X = np.ascontiguousarray(X, dtype=np.float64)
+    Y = np.ascontiguousarray(Y, dtype=np.float64)
+    if X.ndim != 3 or Y.ndim != 3 or X.shape[2] != Y.shape[2]:
+        raise DiscreteActionsError(f"X and Y must be (n, L, d) arrays with the same d, got {X.shape} and {Y.shape}")
+    guess = np.zeros(len(X), np.int64) if guess is None else np.asarray(guess, dtype=np.int64)
+    labels, sq = _nearest(X, Y, _radius(band), guess)
+    return labels, np.sqrt(sq)
+
+
+def _radius(band: int | None) -> int:
+    return FULL if band is None else int(band)
+
+
+def cdist(X: np.ndarray, Y: np.ndarray, band: int | None = None) -> np.ndarray:
+    """DTW distances (len(X), len(Y)) between two sets of (L, d) series, as tslearn's cdist_dtw."""
+    X = np.ascontiguousarray(X, dtype=np.float64)
+    Y = np.ascontiguousarray(Y, dtype=np.float64)
+    if X.ndim != 3 or Y.ndim != 3 or X.shape[2] != Y.shape[2]:
+        raise DiscreteActionsError(f"X and Y must be (n, L, d) arrays with the same d, got {X.shape} and {Y.shape}")
+    return _cdist(X, Y, _radius(band))
+
+
+def dba(X: np.ndarray, init: np.ndarray, band: int | None = None, max_iter: int = 30, tol: float = 1e-5) -> np.ndarray:
+    """Petitjean's DBA barycenter of ``X`` (n, L, d) from ``init`` (L', d), as tslearn's."""
+    X = np.ascontiguousarray(X, dtype=np.float64)
+    bary = np.array(init, dtype=np.float64)
+    cost_prev = np.inf
+    for _ in range(max_iter):
+        new, cost = _dba_step(X, bary, _radius(band))
+        bary = new
+        if abs(cost_prev - cost) < tol or cost_prev < cost:  # converged, or (rarely) got worse
+            break
+        cost_prev = cost
+    return bary
+
+
+def kmeans_plusplus(X: np.ndarray, k: int, band: int | None, rng: np.random.Generator) -> np.ndarray:
+    """Greedy k-means++ seeding under DTW (as scikit-learn's, 2 + log k local trials)."""
+    n = len(X)
+    trials = 2 + int(np.log(k))
+    centres = [int(rng.integers(n))]
+    closest = cdist(X, X[centres], band)[:, 0] ** 2
+    for _ in range(1, k):
+        total = closest.sum()
+        if total <= 0:  # every series already sits on a centre
+            candidates = rng.choice(n, trials, replace=False)
+        else:
+            candidates = np.searchsorted(np.cumsum(closest), rng.random(trials) * total)
+            candidates = np.minimum(candidates, n - 1)
+        d2 = cdist(X, X[candidates], band) ** 2
+        pots = np.minimum(closest[:, None], d2).sum(axis=0)
+        best = int(np.argmin(pots))
+        centres.append(int(candidates[best]))
+        closest = np.minimum(closest, d2[:, best])
+    return X[centres].copy()
+
+
+def kmeans(
+    X: np.ndarray,
+    k: int,
+    band: int | None = None,
+    max_iter: int = 10,
+    seed: int = 0,
+    init: np.ndarray | None = None,
+    tol: float = 1e-6,
+) -> tuple[np.ndarray, np.ndarray, float, int]:
+    """DTW k-means with DBA, tslearn's loop: (centroids, labels, inertia, iterations).
+
+    ``inertia`` is the mean squared DTW distance to the assigned centroid at the last
+    assignment, as tslearn reports it. With an empty cluster the run restarts from a new
+    k-means++ seeding (tslearn does the same, up to 10 attempts).
+    """
+    X = np.ascontiguousarray(X, dtype=np.float64)
+    k = check_int("k", k, 1, len(X))
+    rng = np.random.default_rng(seed)
+    for _attempt in range(10):
+        centres = np.array(init, dtype=np.float64) if init is not None else kmeans_plusplus(X, k, band, rng)
+        old = np.inf
+        empty = False
+        labels = np.zeros(len(X), np.int64)
+        n_iter = 0
+        for _ in range(max_iter):
+            n_iter += 1
+            labels, dist = nearest(X, centres, band, guess=labels)
+            if len(np.unique(labels)) < k:
+                empty = True
+                break
+            inertia = float(np.mean(dist**2))
+            for c in range(k):
+                centres[c] = dba(X[labels == c], centres[c], band)
+            if abs(old - inertia) < tol:
+                break
+            old = inertia
+        if not empty:
+            return centres, labels, inertia, n_iter
+        if init is not None:
+            raise DiscreteActionsError("k-means left a cluster empty from the given initial centroids")
+    raise DiscreteActionsError(f"k-means left a cluster empty in 10 attempts: k = {k} is too many for these data")
