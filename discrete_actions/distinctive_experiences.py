@@ -29,10 +29,14 @@ class Distinctive:
         """Boolean (n_experiences, k): experience i is distinctive for centroid j."""
         return self.p < self.experience_alpha
 
-    def best(self) -> np.ndarray:
-        """Per experience, its most significant distinctive centroid, or -1 if none (Figure 1)."""
-        masked = np.where(self.selected, self.p, np.inf)
-        best = np.argmin(masked, axis=1)
+    def best(self, centroids: np.ndarray | None = None) -> np.ndarray:
+        """Per experience, its most significant distinctive centroid among ``centroids`` (all
+        by default), or -1 if it has none (Figure 1's markers)."""
+        cols = np.arange(self.p.shape[1]) if centroids is None else np.asarray(centroids, dtype=int)
+        if cols.size == 0:
+            return np.full(self.p.shape[0], -1)
+        masked = np.where(self.selected[:, cols], self.p[:, cols], np.inf)
+        best = cols[np.argmin(masked, axis=1)]
         return np.where(np.isfinite(masked.min(axis=1)), best, -1)
 
 

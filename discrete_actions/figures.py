@@ -35,15 +35,12 @@ def figure1(result: Result, es: ExperienceSet, ax: plt.Axes | None = None) -> pl
     w = result.wheels
     params = es.params[w]
     tested = sorted(result.tests)
-    p = result.distinctive.p[w][:, tested] if tested else np.ones((len(w), 0))
-    sel = result.distinctive.selected[w][:, tested] if tested else np.zeros((len(w), 0), bool)
-    masked = np.where(sel, p, np.inf)
-    best = np.where(np.isfinite(masked.min(axis=1, initial=np.inf)), np.argmin(masked, axis=1, keepdims=False), -1)
+    best = result.distinctive.best(tested)[w]
     none = best < 0
     labels = result.outcome_labels
     ax.scatter(params[none, 1], params[none, 0], s=14, color="#bbbbbb", label="not distinctive", zorder=2)
-    for j, c in enumerate(tested):
-        mine = best == j
+    for c in tested:
+        mine = best == c
         if np.any(mine):
             ax.scatter(
                 params[mine, 1], params[mine, 0], s=46, edgecolor="black", linewidth=0.5,

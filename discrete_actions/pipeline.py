@@ -285,8 +285,7 @@ class Pipeline:
         signs = ct.signs(cfg.alpha)
         grid = self.grid(cfg)
         notes: list[str] = []
-        positive = self.screened(cfg, ct)
-        tests = {int(c): self.grid_test(cfg, int(c)) for c in positive}
+        tests = {int(c): self.grid_test(cfg, int(c)) for c in self.screened(cfg, ct)}
         for c, t in tests.items():
             if t.m == 0:
                 notes.append(f"centroid {c}: no distinctive wheels experience, so nothing to test")

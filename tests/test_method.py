@@ -123,6 +123,8 @@ def test_distinctive_experiences_binomial():
     assert d.p[0, 0] == pytest.approx(stats.binom.sf(9, 10, density[0]))
     assert d.selected[0, 0] and not d.selected[0, 1] and not d.selected[2].any()
     assert list(d.best()) == [0, 1, -1, 1]
+    assert list(d.best([1])) == [-1, 1, -1, 1]
+    assert list(d.best([])) == [-1, -1, -1, -1]
 
 
 def test_naming_rules():
@@ -250,3 +252,15 @@ def test_a_centroid_without_distinctive_experiences_is_a_normal_result():
     cells = np.arange(10) % 3
     t = act.test_action(np.zeros(10, bool), cells, 3, randomizations=100)
     assert t.m == 0 and t.p_value == 1.0 and np.all(t.cell_p == 1.0)
+
+
+def test_figures_draw_with_no_screened_centroid(planted):
+    import matplotlib.pyplot as plt
+
+    from discrete_actions import figures
+
+    res = planted.run(CHEAP.replace(screen="significant", alpha=1e-9))
+    assert res.tests == {} and res.actions == ()
+    for fig in (figures.figure1(res, planted.es), figures.figure2(res)):
+        fig.canvas.draw()
+        plt.close(fig)
