@@ -36,61 +36,145 @@ def _band_row(i, n, m, radius):
     return max(0, i - radius), min(m, i + (m - n + radius) + 1)
 
 
+@njit(cache=True, nogil=True, inline="always")
+def _cost_row(a, i, bT, lo, hi, row):
+    """Local costs of row i against columns [lo, hi): channel-major, so the loop over j is
+    contiguous and vectorises; summed over channels in order, exactly as one cell at a time."""
+    for j in range(lo, hi):
+        row[j] = 0.0
+    for k in range(bT.shape[0]):
+        x = a[i, k]
+        for j in range(lo, hi):
+            diff = x - bT[k, j]
+            row[j] += diff * diff
+
+
 @njit(cache=True, nogil=True)
-def _dtw_sq(a, b, radius, prev, cur, abandon=np.inf):
-    """Accumulated squared cost of the best path, keeping two rows (buffers of length m + 1).
+def _dtw_sq_full(a, bT, prev, cur, row, abandon):
+    """``_dtw_sq`` without a band: constant loop bounds, which the compiler vectorises (about
+    twice as fast as the banded kernel on full DTW)."""
+    n, d, m = a.shape[0], bT.shape[0], bT.shape[1]
+    for j in range(m + 1):
+        prev[j] = np.inf
+    prev[0] = 0.0
+    for i in range(n):
+        cur[0] = np.inf  # the column before the first: no path starts there after row 0
+        for j in range(m):
+            row[j] = 0.0
+        for k in range(d):
+            x = a[i, k]
+            for j in range(m):
+                diff = x - bT[k, j]
+                row[j] += diff * diff
+        left = np.inf
+        diag = prev[0]
+        for j in range(m):
+            up = prev[j + 1]
+            left = row[j] + min(left, min(up, diag))
+            cur[j + 1] = left
+            diag = up
+        if abandon < np.inf:
+            row_min = np.inf
+            for j in range(1, m + 1):
+                row_min = min(row_min, cur[j])
+            if row_min > abandon:
+                return np.inf
+        prev, cur = cur, prev
+    return prev[m]
+
+
+@njit(cache=True, nogil=True)
+def _dtw_sq(a, bT, radius, prev, cur, row, abandon):
+    """Accumulated squared cost of the best path between ``a`` (n, d) and ``bT`` (d, m),
+    keeping two rows (buffers of length m + 1) and a row of local costs (length m).
 
     Early abandoning: every path crosses every row, so once a whole row exceeds ``abandon``
-    the result would too, and inf is returned at once.
+    the result would too, and inf is returned at once (pass inf to never abandon).
     """
-    n, m, d = a.shape[0], b.shape[0], a.shape[1]
+    if radius < 0:
+        return _dtw_sq_full(a, bT, prev, cur, row, abandon)
+    n, m = a.shape[0], bT.shape[1]
     for j in range(m + 1):
         prev[j] = np.inf
     prev[0] = 0.0
     for i in range(n):
         lo, hi = _band_row(i, n, m, radius)
-        for j in range(m + 1):
+        _cost_row(a, i, bT, lo, hi, row)
+        for j in range(lo + 1):
             cur[j] = np.inf
+        for j in range(hi + 1, m + 1):
+            cur[j] = np.inf
+        left = np.inf  # cur[j], kept in a register
+        diag = prev[lo]
+        row_min = np.inf
         for j in range(lo, hi):
-            dist = 0.0
-            for k in range(d):
-                diff = a[i, k] - b[j, k]
-                dist += diff * diff
-            # The minimum's value does not depend on the order: branch-free min.
-            cur[j + 1] = dist + min(min(prev[j + 1], cur[j]), prev[j])
-        if abandon < np.inf:
-            row_min = np.inf
-            for j in range(lo + 1, hi + 1):
-                row_min = min(row_min, cur[j])
-            if row_min > abandon:
-                return np.inf
+            up = prev[j + 1]
+            # min(up, diag) does not depend on the previous cell, so one min and one add stand
+            # on the loop-carried chain; the minimum's value is the same in any order.
+            left = row[j] + min(left, min(up, diag))
+            cur[j + 1] = left
+            diag = up
+            row_min = min(row_min, left)
+        if row_min > abandon:
+            return np.inf
         prev, cur = cur, prev
-        prev[0] = np.inf
     return prev[m]
 
 
 @njit(cache=True, nogil=True)
-def _acc_matrix(a, b, radius, acc):
+def _acc_matrix(a, bT, radius, acc, row):
     """Fill ``acc`` (n + 1, m + 1) with the accumulated cost, inf outside the band (as tslearn)."""
-    n, m, d = a.shape[0], b.shape[0], a.shape[1]
-    if radius < 0:  # every inner cell gets written: only the borders need inf
+    n, d, m = a.shape[0], bT.shape[0], bT.shape[1]
+    if radius < 0:
+        # Full DTW: every inner cell gets written, so only the borders need inf, and constant
+        # loop bounds let the compiler vectorise the cost row.
         for j in range(m + 1):
             acc[0, j] = np.inf
         for i in range(n + 1):
             acc[i, 0] = np.inf
-    else:
-        for i in range(n + 1):
-            for j in range(m + 1):
-                acc[i, j] = np.inf
+        acc[0, 0] = 0.0
+        for i in range(n):
+            for j in range(m):
+                row[j] = 0.0
+            for k in range(d):
+                x = a[i, k]
+                for j in range(m):
+                    diff = x - bT[k, j]
+                    row[j] += diff * diff
+            left = np.inf
+            diag = acc[i, 0]
+            for j in range(m):
+                up = acc[i, j + 1]
+                left = row[j] + min(left, min(up, diag))
+                acc[i + 1, j + 1] = left
+                diag = up
+        return
+    for i in range(n + 1):
+        for j in range(m + 1):
+            acc[i, j] = np.inf
     acc[0, 0] = 0.0
     for i in range(n):
         lo, hi = _band_row(i, n, m, radius)
+        _cost_row(a, i, bT, lo, hi, row)
+        left = acc[i + 1, lo]
+        diag = acc[i, lo]
         for j in range(lo, hi):
-            dist = 0.0
-            for k in range(d):
-                diff = a[i, k] - b[j, k]
-                dist += diff * diff
-            acc[i + 1, j + 1] = dist + min(min(acc[i, j + 1], acc[i + 1, j]), acc[i, j])
+            up = acc[i, j + 1]
+            left = row[j] + min(left, min(up, diag))
+            acc[i + 1, j + 1] = left
+            diag = up
+
+
+@njit(cache=True, nogil=True)
+def _channel_major(Y):
+    """(n, m, d) -> (n, d, m), contiguous."""
+    n, m, d = Y.shape
+    out = np.empty((n, d, m))
+    for s in range(n):
+        for k in range(d):
+            for t in range(m):
+                out[s, k, t] = Y[s, t, k]
+    return out
 
 
 @njit(cache=True, nogil=True)
@@ -125,14 +209,16 @@ def _path(acc, out):
 @njit(cache=True, parallel=True)
 def _cdist(X, Y, radius):
     nx, ny, m = X.shape[0], Y.shape[0], Y.shape[1]
+    YT = _channel_major(Y)
     out = np.empty((nx, ny))
     n_chunks = min(nx * ny, 256)
-    for c in prange(n_chunks):  # two row buffers per chunk, reused for its pairs
+    for c in prange(n_chunks):  # buffers per chunk, reused for its pairs
         prev = np.empty(m + 1)
         cur = np.empty(m + 1)
+        row = np.empty(m)
         for p in range(c, nx * ny, n_chunks):
             i, j = p // ny, p % ny
-            out[i, j] = math.sqrt(_dtw_sq(X[i], Y[j], radius, prev, cur))
+            out[i, j] = math.sqrt(_dtw_sq(X[i], YT[j], radius, prev, cur, row, np.inf))
     return out
 
 
@@ -141,6 +227,7 @@ def _dba_step(X, bary, radius):
     """One DBA iteration: (new barycenter, mean squared DTW cost of X to ``bary``)."""
     n, L, d = X.shape
     m = bary.shape[0]
+    bT = _channel_major(bary.reshape((1, m, d)))[0]
     maxlen = L + m - 1
     paths = np.empty((n, maxlen, 2), dtype=np.int64)
     lengths = np.empty(n, dtype=np.int64)
@@ -148,8 +235,9 @@ def _dba_step(X, bary, radius):
     n_chunks = min(n, 64)
     for c in prange(n_chunks):  # one cost matrix per chunk, reused for its series
         acc = np.empty((L + 1, m + 1))
+        row = np.empty(m)
         for s in range(c, n, n_chunks):
-            _acc_matrix(X[s], bary, radius, acc)
+            _acc_matrix(X[s], bT, radius, acc, row)
             costs[s] = acc[L, m]
             lengths[s] = _path(acc, paths[s])
     sums = np.zeros((m, d))
@@ -171,19 +259,21 @@ def _nearest(X, Y, radius, guess):
     """Nearest of ``Y`` for every series of ``X`` (labels, squared distances), trying
     ``guess`` first and abandoning the rest early. Ties go to the lowest index, as argmin."""
     nx, ny, m = X.shape[0], Y.shape[0], Y.shape[1]
+    YT = _channel_major(Y)
     labels = np.empty(nx, dtype=np.int64)
     best = np.empty(nx)
     n_chunks = min(nx, 256)
     for c in prange(n_chunks):
         prev = np.empty(m + 1)
         cur = np.empty(m + 1)
+        row = np.empty(m)
         for i in range(c, nx, n_chunks):
             lab = guess[i]
-            b = _dtw_sq(X[i], Y[lab], radius, prev, cur, np.inf)
+            b = _dtw_sq(X[i], YT[lab], radius, prev, cur, row, np.inf)
             for j in range(ny):
                 if j == lab:
                     continue
-                d = _dtw_sq(X[i], Y[j], radius, prev, cur, b)
+                d = _dtw_sq(X[i], YT[j], radius, prev, cur, row, b)
                 if d < b or (d == b and j < lab):
                     b, lab = d, j
             labels[i] = lab

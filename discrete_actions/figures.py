@@ -71,7 +71,13 @@ def figure2(result: Result, max_cols: int = 4) -> plt.Figure:
         return fig
     cols = min(max_cols, len(acts))
     rows = math.ceil(len(acts) / cols)
-    fig, axes = plt.subplots(rows, cols, figsize=(3.4 * cols + 1.0, 3.6 * rows), squeeze=False, layout="constrained")
+    # A fixed layout (not "constrained"): the widgets redraw this figure, and the layout
+    # engine was most of the drawing time.
+    width, height = 3.4 * cols + 1.2, 3.6 * rows + 0.5
+    fig, axes = plt.subplots(rows, cols, figsize=(width, height), squeeze=False)
+    fig.subplots_adjust(
+        left=0.9 / width, right=1 - 1.3 / width, bottom=0.55 / height, top=1 - 0.95 / height, wspace=0.35, hspace=0.55
+    )
     grid = result.grid
     G, lo, hi = grid.G, grid.lo, grid.hi
     width = (hi - lo) / G
@@ -87,6 +93,7 @@ def figure2(result: Result, max_cols: int = 4) -> plt.Figure:
             ax.set_ylabel("right wheel r (mm/s)")
     for ax in list(axes.flat)[len(acts) :]:
         ax.axis("off")
-    fig.colorbar(im, ax=axes, shrink=0.8, label="p(C | cell)")
+    cax = fig.add_axes((1 - 1.0 / width, 0.55 / height, 0.18 / width, 1 - 1.5 / height))
+    fig.colorbar(im, cax=cax, label="p(C | cell)")
     fig.suptitle("Figure 2: discrete actions (darker = outcome more likely; outlined = significant cell)", fontsize=10)
     return fig
