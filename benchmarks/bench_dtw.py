@@ -100,8 +100,12 @@ def main() -> None:
             fig.canvas.draw()
             plt.close(fig)
 
-        t_fig, _ = timed(redraw)
-        print(f"recompute after {label:20s}: {t * 1000:7.1f} ms; with Figure 2 redrawn {(t + t_fig) * 1000:7.1f} ms")
+        t_first, _ = timed(redraw)
+        t_fig, _ = timed(redraw, repeat=3)
+        print(
+            f"recompute after {label:20s}: {t * 1000:7.1f} ms; with Figure 2 redrawn {(t + t_fig) * 1000:7.1f} ms "
+            f"(best of 3; the first redraw {(t + t_first) * 1000:.0f} ms)"
+        )
     for label, change in [("k 8 -> 6", {"k": 6}), ("L 50 -> 40", {"L": 40})]:
         t, _ = timed(lambda change=change: pipe.run(Config(**change)))
         print(f"recompute after {label:20s}: {t:7.2f} s (goal < 3 s)")

@@ -103,6 +103,15 @@ class ActionTest:
             return np.where(self.N_c > 0, self.n_c / self.N_c, np.nan)
 
 
+def null_ranks(N: int, randomizations: int = 5000, seed: int | np.random.SeedSequence = 0) -> np.ndarray:
+    """(R, N) ranks of R random permutations of N experiences: ``ranks < m`` is a uniformly
+    random m-subset in each row. One matrix can serve every centroid and every grid."""
+    R = check_int("randomizations", randomizations, 1, 10_000_000)
+    rng = np.random.default_rng(seed)
+    perms = rng.permuted(np.broadcast_to(np.arange(N), (R, N)), axis=1)
+    return np.argsort(perms, axis=1).astype(np.int32)
+
+
 def test_action(
     selected: np.ndarray,
     cells: np.ndarray,
@@ -110,11 +119,13 @@ def test_action(
     randomizations: int = 5000,
     seed: int | np.random.SeedSequence = 0,
     centroid: int = -1,
+    ranks: np.ndarray | None = None,
 ) -> ActionTest:
     """Test whether the ``selected`` wheels experiences (bool, N) depend on their ``cells``.
 
     ``cells`` gives each wheels experience's cell index in [0, n_cells); ``centroid`` only
-    labels the result.
+    labels the result. The null draws come from ``ranks`` (see ``null_ranks``) if given,
+    otherwise from ``seed``; each row's first m experiences are one random m-subset.
     """
     R = check_int("randomizations", randomizations, 1, 10_000_000)
     N = len(cells)
@@ -127,14 +138,15 @@ def test_action(
         ones = np.ones(n_cells)
         return ActionTest(centroid, 0, n_c, N_c, 0.0, 1.0, np.zeros(0), ones, ones)
     D = float(kl_statistic(n_c, N_c))
-    rng = np.random.default_rng(seed)
-    base = np.zeros(N)
-    base[:m] = 1.0
+    if ranks is None:
+        ranks = null_ranks(N, R, seed)
+    elif ranks.shape != (R, N):
+        raise DiscreteActionsError(f"ranks must have shape ({R}, {N}), got {ranks.shape}")
     null_D = np.empty(R)
     exceed_cells = np.zeros(n_cells)
-    for start in range(0, R, 2000):
+    for start in range(0, R, 2000):  # in batches, to bound memory
         b = min(2000, R - start)
-        draws = rng.permuted(np.broadcast_to(base, (b, N)), axis=1) @ onehot  # (b, cells)
+        draws = (ranks[start : start + b] < m).astype(np.float64) @ onehot  # (b, cells)
         null_D[start : start + b] = kl_statistic(draws, N_c)
         exceed_cells += np.sum(draws >= n_c - TIE_TOL, axis=0)
     p = (1 + np.sum(null_D >= D - TIE_TOL)) / (1 + R)

@@ -84,6 +84,50 @@ def _dtw_sq_full(a, bT, prev, cur, row, abandon):
 
 
 @njit(cache=True, nogil=True)
+def _dtw_sq_full_pair(a1, a2, bT, buf):
+    """Two full DTWs against the same ``bT`` at once: two independent loop-carried chains,
+    which the processor overlaps. ``buf`` is (6, m + 1) scratch. Same numbers as one at a time."""
+    n, d, m = a1.shape[0], bT.shape[0], bT.shape[1]
+    p1, c1, r1, p2, c2, r2 = buf[0], buf[1], buf[2], buf[3], buf[4], buf[5]
+    for j in range(m + 1):
+        p1[j] = np.inf
+        p2[j] = np.inf
+    p1[0] = 0.0
+    p2[0] = 0.0
+    for i in range(n):
+        c1[0] = np.inf
+        c2[0] = np.inf
+        for j in range(m):
+            r1[j] = 0.0
+            r2[j] = 0.0
+        for k in range(d):
+            x1 = a1[i, k]
+            x2 = a2[i, k]
+            for j in range(m):
+                y = bT[k, j]
+                e1 = x1 - y
+                e2 = x2 - y
+                r1[j] += e1 * e1
+                r2[j] += e2 * e2
+        left1 = np.inf
+        left2 = np.inf
+        diag1 = p1[0]
+        diag2 = p2[0]
+        for j in range(m):
+            up1 = p1[j + 1]
+            up2 = p2[j + 1]
+            left1 = r1[j] + min(left1, min(up1, diag1))
+            left2 = r2[j] + min(left2, min(up2, diag2))
+            c1[j + 1] = left1
+            c2[j + 1] = left2
+            diag1 = up1
+            diag2 = up2
+        p1, c1 = c1, p1
+        p2, c2 = c2, p2
+    return p1[m], p2[m]
+
+
+@njit(cache=True, nogil=True)
 def _dtw_sq(a, bT, radius, prev, cur, row, abandon):
     """Accumulated squared cost of the best path between ``a`` (n, d) and ``bT`` (d, m),
     keeping two rows (buffers of length m + 1) and a row of local costs (length m).
@@ -166,6 +210,46 @@ def _acc_matrix(a, bT, radius, acc, row):
 
 
 @njit(cache=True, nogil=True)
+def _acc_matrix_full_pair(a1, a2, bT, acc1, acc2, r1, r2):
+    """``_acc_matrix`` for two series against the same ``bT``, full DTW, chains interleaved."""
+    n, d, m = a1.shape[0], bT.shape[0], bT.shape[1]
+    for j in range(m + 1):
+        acc1[0, j] = np.inf
+        acc2[0, j] = np.inf
+    for i in range(n + 1):
+        acc1[i, 0] = np.inf
+        acc2[i, 0] = np.inf
+    acc1[0, 0] = 0.0
+    acc2[0, 0] = 0.0
+    for i in range(n):
+        for j in range(m):
+            r1[j] = 0.0
+            r2[j] = 0.0
+        for k in range(d):
+            x1 = a1[i, k]
+            x2 = a2[i, k]
+            for j in range(m):
+                y = bT[k, j]
+                e1 = x1 - y
+                e2 = x2 - y
+                r1[j] += e1 * e1
+                r2[j] += e2 * e2
+        left1 = np.inf
+        left2 = np.inf
+        diag1 = acc1[i, 0]
+        diag2 = acc2[i, 0]
+        for j in range(m):
+            up1 = acc1[i, j + 1]
+            up2 = acc2[i, j + 1]
+            left1 = r1[j] + min(left1, min(up1, diag1))
+            left2 = r2[j] + min(left2, min(up2, diag2))
+            acc1[i + 1, j + 1] = left1
+            acc2[i + 1, j + 1] = left2
+            diag1 = up1
+            diag2 = up2
+
+
+@njit(cache=True, nogil=True)
 def _channel_major(Y):
     """(n, m, d) -> (n, d, m), contiguous."""
     n, m, d = Y.shape
@@ -211,6 +295,19 @@ def _cdist(X, Y, radius):
     nx, ny, m = X.shape[0], Y.shape[0], Y.shape[1]
     YT = _channel_major(Y)
     out = np.empty((nx, ny))
+    if radius < 0:  # full DTW: rows of X in pairs against each column of Y
+        n_pairs = (nx + 1) // 2
+        n_chunks = min(n_pairs * ny, 256)
+        for c in prange(n_chunks):
+            buf = np.empty((6, m + 1))
+            for p in range(c, n_pairs * ny, n_chunks):
+                q, j = p // ny, p % ny
+                i1 = 2 * q
+                i2 = min(i1 + 1, nx - 1)  # an odd last row is paired with itself
+                d1, d2 = _dtw_sq_full_pair(X[i1], X[i2], YT[j], buf)
+                out[i1, j] = math.sqrt(d1)
+                out[i2, j] = math.sqrt(d2)
+        return out
     n_chunks = min(nx * ny, 256)
     for c in prange(n_chunks):  # buffers per chunk, reused for its pairs
         prev = np.empty(m + 1)
@@ -232,14 +329,32 @@ def _dba_step(X, bary, radius):
     paths = np.empty((n, maxlen, 2), dtype=np.int64)
     lengths = np.empty(n, dtype=np.int64)
     costs = np.empty(n)
-    n_chunks = min(n, 64)
-    for c in prange(n_chunks):  # one cost matrix per chunk, reused for its series
-        acc = np.empty((L + 1, m + 1))
-        row = np.empty(m)
-        for s in range(c, n, n_chunks):
-            _acc_matrix(X[s], bT, radius, acc, row)
-            costs[s] = acc[L, m]
-            lengths[s] = _path(acc, paths[s])
+    if radius < 0:  # full DTW: series in pairs, two interleaved chains
+        n_pairs = (n + 1) // 2
+        n_chunks = min(n_pairs, 64)
+        for c in prange(n_chunks):  # cost matrices per chunk, reused for its series
+            acc1 = np.empty((L + 1, m + 1))
+            acc2 = np.empty((L + 1, m + 1))
+            r1 = np.empty(m)
+            r2 = np.empty(m)
+            for q in range(c, n_pairs, n_chunks):
+                s1 = 2 * q
+                s2 = min(s1 + 1, n - 1)
+                _acc_matrix_full_pair(X[s1], X[s2], bT, acc1, acc2, r1, r2)
+                costs[s1] = acc1[L, m]
+                lengths[s1] = _path(acc1, paths[s1])
+                if s2 != s1:
+                    costs[s2] = acc2[L, m]
+                    lengths[s2] = _path(acc2, paths[s2])
+    else:
+        n_chunks = min(n, 64)
+        for c in prange(n_chunks):  # one cost matrix per chunk, reused for its series
+            acc = np.empty((L + 1, m + 1))
+            row = np.empty(m)
+            for s in range(c, n, n_chunks):
+                _acc_matrix(X[s], bT, radius, acc, row)
+                costs[s] = acc[L, m]
+                lengths[s] = _path(acc, paths[s])
     sums = np.zeros((m, d))
     counts = np.zeros(m)
     for s in range(n):  # sequential: a fixed summation order, as tslearn's lists

@@ -74,7 +74,8 @@ def figure2(result: Result, max_cols: int = 4) -> plt.Figure:
     # A fixed layout (not "constrained"): the widgets redraw this figure, and the layout
     # engine was most of the drawing time.
     width, height = 3.4 * cols + 1.2, 3.6 * rows + 0.5
-    fig, axes = plt.subplots(rows, cols, figsize=(width, height), squeeze=False)
+    # 80 dpi on screen keeps a widget's redraw quick; saved files choose their own dpi.
+    fig, axes = plt.subplots(rows, cols, figsize=(width, height), squeeze=False, dpi=80)
     fig.subplots_adjust(
         left=0.9 / width, right=1 - 1.3 / width, bottom=0.55 / height, top=1 - 0.95 / height, wspace=0.35, hspace=0.55
     )

@@ -15,6 +15,7 @@ Stages and the fields they depend on:
 | distinctive centroids | 2.2 | + test, randomizations |
 | distinctive experiences | 2.3 | tokens + experience_alpha |
 | grid tests, per centroid | 2.4 | + grid, randomizations |
+| their null draws, shared | 2.4 | seed, randomizations |
 | actions | 2.4 | + alpha, correction |
 """
 
@@ -88,6 +89,7 @@ STAGES = {
     "centroid_tests": _ALPHABET + ("stride", "test", "randomizations"),
     "distinctive": _ALPHABET + ("stride", "experience_alpha"),
     "grid_test": _ALPHABET + ("stride", "experience_alpha", "grid", "randomizations"),
+    "null_ranks": ("seed", "randomizations"),
 }
 
 
@@ -249,8 +251,8 @@ class Pipeline:
             wheels = self.es.indices("wheels")
             cells = self.grid(cfg).cell_of(self.es.params[wheels])
             selected = self.distinctive(cfg).selected[wheels, centroid]
-            seed = np.random.SeedSequence([cfg.seed, 2, centroid])
-            return act.test_action(selected, cells, cfg.grid**2, cfg.randomizations, seed, centroid)
+            ranks = self.null_ranks(cfg)
+            return act.test_action(selected, cells, cfg.grid**2, cfg.randomizations, centroid=centroid, ranks=ranks)
 
         return self._cached("grid_test", cfg, compute, extra=(centroid,))
 
@@ -273,6 +275,12 @@ class Pipeline:
         if cfg.screen == "significant":
             return ct.positive("wheels", cfg.alpha)
         return np.flatnonzero(ct.d[ct.controllers.index("wheels")] > 0)
+
+    def null_ranks(self, cfg: Config) -> np.ndarray:
+        """The randomizations of the grid tests, shared by every centroid and every grid."""
+        n_wheels = len(self.es.indices("wheels"))
+        seed = np.random.SeedSequence([cfg.seed, 2])
+        return self._cached("null_ranks", cfg, lambda: act.null_ranks(n_wheels, cfg.randomizations, seed))
 
     # -- the whole method ---------------------------------------------------------------------
     def run(self, cfg: Config | None = None) -> Result:
