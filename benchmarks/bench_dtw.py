@@ -1,39 +1,21 @@
-"""The numba DTW engine against tslearn, side by side in one run, and the pipeline's timings.
+"""The numba DTW engine against tslearn, side by side in one run.
 
     python benchmarks/bench_dtw.py [--skip-tslearn]
 
 Prints, for the default L-sequences of the shipped data (M = 2400, L = 50, 5 channels, k = 8,
 full DTW, 10 iterations, the same initial centroids for both engines): the k-means fit time and
-inertia of each, the DTW throughput in cells per second, the whole reproduction (warm) against
-tslearn's fit alone, the recomputation times after a parameter change, a fresh process's first
-full run with the compile cache warm, and the peak memory of a reproduction. The goals are in
-issue 4; nothing here is asserted.
+inertia of each with the ratio, the DTW throughput in cells per second of each, and the whole
+method (warm) against tslearn's fit alone. ``bench_pipeline.py`` times the recomputations. The
+goals are in issue 4; nothing here is asserted.
 """
 
 from __future__ import annotations
 
 import argparse
-import resource
-import subprocess
-import sys
-import tempfile
-import time
 import warnings
-from pathlib import Path
 
 import numpy as np
-
-ROOT = Path(__file__).resolve().parents[1]
-DATA = ROOT / "data" / "experiences.npz"
-
-
-def timed(fn, repeat: int = 1):
-    best, out = float("inf"), None
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        out = fn()
-        best = min(best, time.perf_counter() - t0)
-    return best, out
+from common import DATA, timed
 
 
 def main() -> None:
@@ -41,12 +23,7 @@ def main() -> None:
     ap.add_argument("--skip-tslearn", action="store_true", help="only our engine (the tslearn fit takes ~30 s)")
     args = ap.parse_args()
 
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    from discrete_actions import alphabet, dtw, figures
+    from discrete_actions import alphabet, dtw
     from discrete_actions import lsequences as lseq
     from discrete_actions.experiences import load
     from discrete_actions.pipeline import Config, Pipeline
@@ -79,54 +56,13 @@ def main() -> None:
         t_ts, _ = timed(lambda: cdist_dtw(X, ours.centroids))
         print(f"tslearn      : {cells / t_ts / 1e6:6.0f} million cells/s")
 
-    print("\n## The pipeline (shipped data, defaults)")
-    pipe = Pipeline(es)
-    t_cold, res = timed(lambda: pipe.run(Config()))
-    print(f"whole method, first run in this process: {t_cold:.2f} s ({len(res.actions)} actions)")
+    print("\n## The whole method (shipped data, defaults)")
+    Pipeline(es).run(Config())
     t_warm, _ = timed(lambda: Pipeline(es).run(Config()), repeat=2)
-    line = f"whole method, warm (new Pipeline, compiled code loaded): {t_warm:.2f} s"
+    line = f"warm (a new Pipeline, compiled code loaded): {t_warm:.2f} s"
     if not args.skip_tslearn:
         line += f" = {t_warm / t_ref:.2f} of tslearn's fit alone (goal <= 0.25)"
     print(line)
-    for label, change in [
-        ("alpha 0.01 -> 0.05", {"alpha": 0.05}),
-        ("correction -> holm", {"correction": "holm"}),
-        ("grid 6 -> 5", {"grid": 5}),
-    ]:
-        t, r = timed(lambda change=change: pipe.run(Config(**change)))
-
-        def redraw(r=r):
-            fig = figures.figure2(r)
-            fig.canvas.draw()
-            plt.close(fig)
-
-        t_first, _ = timed(redraw)
-        t_fig, _ = timed(redraw, repeat=3)
-        print(
-            f"recompute after {label:20s}: {t * 1000:7.1f} ms; with Figure 2 redrawn {(t + t_fig) * 1000:7.1f} ms "
-            f"(best of 3; the first redraw {(t + t_first) * 1000:.0f} ms)"
-        )
-    for label, change in [("k 8 -> 6", {"k": 6}), ("L 50 -> 40", {"L": 40})]:
-        t, _ = timed(lambda change=change: pipe.run(Config(**change)))
-        print(f"recompute after {label:20s}: {t:7.2f} s (goal < 3 s)")
-
-    print("\n## A fresh process (compile cache warm)")
-    code = (
-        "import time; t = time.perf_counter()\n"
-        "from discrete_actions.experiences import load\n"
-        "from discrete_actions.pipeline import Pipeline\n"
-        f"Pipeline(load({str(DATA)!r})).run()\n"
-        "print(time.perf_counter() - t)\n"
-    )
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
-    print(f"import + load + whole method: {float(out.stdout.strip().splitlines()[-1]):.2f} s (goal < 5 s)")
-
-    with tempfile.TemporaryDirectory() as tmp:
-        before = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
-        cmd = [sys.executable, "-m", "discrete_actions", "reproduce", "--data", str(DATA), "--out", tmp]
-        subprocess.run(cmd, capture_output=True, check=True)
-        peak = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
-    print(f"peak memory of `reproduce` (max RSS of the child): {max(peak, before) / 1024:.0f} MB (goal < 1 GB)")
 
 
 if __name__ == "__main__":

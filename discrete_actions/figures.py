@@ -75,7 +75,7 @@ def figure2(result: Result, max_cols: int = 4) -> plt.Figure:
     # engine was most of the drawing time.
     width, height = 3.4 * cols + 1.2, 3.6 * rows + 0.5
     # 80 dpi on screen keeps a widget's redraw quick; saved files choose their own dpi.
-    fig, axes = plt.subplots(rows, cols, figsize=(width, height), squeeze=False, dpi=80)
+    fig, axes = plt.subplots(rows, cols, figsize=(width, height), squeeze=False, dpi=80, sharex=True, sharey=True)
     fig.subplots_adjust(
         left=0.9 / width, right=1 - 1.3 / width, bottom=0.55 / height, top=1 - 0.95 / height, wspace=0.35, hspace=0.55
     )
@@ -89,9 +89,13 @@ def figure2(result: Result, max_cols: int = 4) -> plt.Figure:
             ax.add_patch(Rectangle((cell.l[0], cell.r[0]), width, width, fill=False, edgecolor="#D55E00", lw=2.5))
         ax.plot([lo, hi], [lo, hi], ls=":", color="#56B4E9", lw=1)
         ax.set_title(f"{a.label} (C{a.centroid})\np = {a.p_value:.2g}, outcome: {a.outcome_label}", fontsize=9)
-        ax.set_xlabel("left wheel l (mm/s)")
         if i % cols == 0:
             ax.set_ylabel("right wheel r (mm/s)")
+        if i + cols >= len(acts):  # the lowest panel of its column
+            ax.set_xlabel("left wheel l (mm/s)")
+            ax.xaxis.set_tick_params(labelbottom=True)
+        else:
+            ax.xaxis.set_tick_params(labelbottom=False)
     for ax in list(axes.flat)[len(acts) :]:
         ax.axis("off")
     cax = fig.add_axes((1 - 1.0 / width, 0.55 / height, 0.18 / width, 1 - 1.5 / height))
