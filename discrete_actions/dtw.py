@@ -9,8 +9,11 @@ by less than 1e-6). ``tests/test_dtw.py`` holds it to tslearn.
 
 Why write our own: tslearn's DBA is mostly Python overhead (a list of aligned points per
 barycenter index, per iteration), and its DTW runs one pair at a time. Here the pairs run in
-parallel over the cores, a distance keeps two rows of the cost matrix, and a DBA step
-accumulates the aligned points in place. Compiled functions are cached on disk (``cache=True``)
+parallel over the cores; each row's local costs are computed first, channel-major, in a loop
+the compiler vectorises; full DTW runs two series at once against the same centroid, so the
+processor overlaps two dependency chains; a DBA step accumulates the aligned points in place;
+nearest-centroid search abandons a candidate once a whole row exceeds the best so far. Every
+one of these keeps tslearn's numbers. Compiled functions are cached on disk (``cache=True``)
 so a new kernel does not compile them again.
 """
 
@@ -167,32 +170,10 @@ def _dtw_sq(a, bT, radius, prev, cur, row, abandon):
 
 @njit(cache=True, nogil=True)
 def _acc_matrix(a, bT, radius, acc, row):
-    """Fill ``acc`` (n + 1, m + 1) with the accumulated cost, inf outside the band (as tslearn)."""
-    n, d, m = a.shape[0], bT.shape[0], bT.shape[1]
-    if radius < 0:
-        # Full DTW: every inner cell gets written, so only the borders need inf, and constant
-        # loop bounds let the compiler vectorise the cost row.
-        for j in range(m + 1):
-            acc[0, j] = np.inf
-        for i in range(n + 1):
-            acc[i, 0] = np.inf
-        acc[0, 0] = 0.0
-        for i in range(n):
-            for j in range(m):
-                row[j] = 0.0
-            for k in range(d):
-                x = a[i, k]
-                for j in range(m):
-                    diff = x - bT[k, j]
-                    row[j] += diff * diff
-            left = np.inf
-            diag = acc[i, 0]
-            for j in range(m):
-                up = acc[i, j + 1]
-                left = row[j] + min(left, min(up, diag))
-                acc[i + 1, j + 1] = left
-                diag = up
-        return
+    """Fill ``acc`` (n + 1, m + 1) with the accumulated cost, inf outside the band (as tslearn).
+
+    Full DTW in DBA goes through ``_acc_matrix_full_pair``; this is the general (banded) case."""
+    n, m = a.shape[0], bT.shape[1]
     for i in range(n + 1):
         for j in range(m + 1):
             acc[i, j] = np.inf
@@ -402,13 +383,18 @@ def nearest(X: np.ndarray, Y: np.ndarray, band: int | None = None, guess: np.nda
     The same answer as ``cdist(X, Y).argmin(axis=1)``, faster: with a good ``guess`` (say
     the previous labels) most other candidates are abandoned after a few rows.
     """
+    X, Y = _series_pair(X, Y)
+    guess = np.zeros(len(X), np.int64) if guess is None else np.asarray(guess, dtype=np.int64)
+    labels, sq = _nearest(X, Y, _radius(band), guess)
+    return labels, np.sqrt(sq)
+
+
+def _series_pair(X: np.ndarray, Y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     X = np.ascontiguousarray(X, dtype=np.float64)
     Y = np.ascontiguousarray(Y, dtype=np.float64)
     if X.ndim != 3 or Y.ndim != 3 or X.shape[2] != Y.shape[2]:
         raise DiscreteActionsError(f"X and Y must be (n, L, d) arrays with the same d, got {X.shape} and {Y.shape}")
-    guess = np.zeros(len(X), np.int64) if guess is None else np.asarray(guess, dtype=np.int64)
-    labels, sq = _nearest(X, Y, _radius(band), guess)
-    return labels, np.sqrt(sq)
+    return X, Y
 
 
 def _radius(band: int | None) -> int:
@@ -417,10 +403,7 @@ def _radius(band: int | None) -> int:
 
 def cdist(X: np.ndarray, Y: np.ndarray, band: int | None = None) -> np.ndarray:
     """DTW distances (len(X), len(Y)) between two sets of (L, d) series, as tslearn's cdist_dtw."""
-    X = np.ascontiguousarray(X, dtype=np.float64)
-    Y = np.ascontiguousarray(Y, dtype=np.float64)
-    if X.ndim != 3 or Y.ndim != 3 or X.shape[2] != Y.shape[2]:
-        raise DiscreteActionsError(f"X and Y must be (n, L, d) arrays with the same d, got {X.shape} and {Y.shape}")
+    X, Y = _series_pair(X, Y)
     return _cdist(X, Y, _radius(band))
 
 
