@@ -86,11 +86,29 @@ def _dtw_sq_full(a, bT, prev, cur, row, abandon):
     return prev[m]
 
 
+@njit(cache=True, nogil=True, inline="always")
+def _cost_rows_pair(a1, a2, i, bT, r1, r2):
+    """Row i's local costs of two series against all of ``bT`` (full DTW, constant bounds)."""
+    d, m = bT.shape
+    for j in range(m):
+        r1[j] = 0.0
+        r2[j] = 0.0
+    for k in range(d):
+        x1 = a1[i, k]
+        x2 = a2[i, k]
+        for j in range(m):
+            y = bT[k, j]
+            e1 = x1 - y
+            e2 = x2 - y
+            r1[j] += e1 * e1
+            r2[j] += e2 * e2
+
+
 @njit(cache=True, nogil=True)
 def _dtw_sq_full_pair(a1, a2, bT, buf):
     """Two full DTWs against the same ``bT`` at once: two independent loop-carried chains,
     which the processor overlaps. ``buf`` is (6, m + 1) scratch. Same numbers as one at a time."""
-    n, d, m = a1.shape[0], bT.shape[0], bT.shape[1]
+    n, m = a1.shape[0], bT.shape[1]
     p1, c1, r1, p2, c2, r2 = buf[0], buf[1], buf[2], buf[3], buf[4], buf[5]
     for j in range(m + 1):
         p1[j] = np.inf
@@ -100,18 +118,7 @@ def _dtw_sq_full_pair(a1, a2, bT, buf):
     for i in range(n):
         c1[0] = np.inf
         c2[0] = np.inf
-        for j in range(m):
-            r1[j] = 0.0
-            r2[j] = 0.0
-        for k in range(d):
-            x1 = a1[i, k]
-            x2 = a2[i, k]
-            for j in range(m):
-                y = bT[k, j]
-                e1 = x1 - y
-                e2 = x2 - y
-                r1[j] += e1 * e1
-                r2[j] += e2 * e2
+        _cost_rows_pair(a1, a2, i, bT, r1, r2)
         left1 = np.inf
         left2 = np.inf
         diag1 = p1[0]
@@ -193,7 +200,7 @@ def _acc_matrix(a, bT, radius, acc, row):
 @njit(cache=True, nogil=True)
 def _acc_matrix_full_pair(a1, a2, bT, acc1, acc2, r1, r2):
     """``_acc_matrix`` for two series against the same ``bT``, full DTW, chains interleaved."""
-    n, d, m = a1.shape[0], bT.shape[0], bT.shape[1]
+    n, m = a1.shape[0], bT.shape[1]
     for j in range(m + 1):
         acc1[0, j] = np.inf
         acc2[0, j] = np.inf
@@ -203,18 +210,7 @@ def _acc_matrix_full_pair(a1, a2, bT, acc1, acc2, r1, r2):
     acc1[0, 0] = 0.0
     acc2[0, 0] = 0.0
     for i in range(n):
-        for j in range(m):
-            r1[j] = 0.0
-            r2[j] = 0.0
-        for k in range(d):
-            x1 = a1[i, k]
-            x2 = a2[i, k]
-            for j in range(m):
-                y = bT[k, j]
-                e1 = x1 - y
-                e2 = x2 - y
-                r1[j] += e1 * e1
-                r2[j] += e2 * e2
+        _cost_rows_pair(a1, a2, i, bT, r1, r2)
         left1 = np.inf
         left2 = np.inf
         diag1 = acc1[i, 0]
