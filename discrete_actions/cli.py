@@ -88,16 +88,10 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 
 def _simulate(args: argparse.Namespace) -> int:
-    from pathlib import Path
-
-    from .experiences import collect, save
+    from .experiences import check_out_path, collect, save
     from .summary import describe
 
-    out = Path(args.out)
-    if out.suffix != ".npz":
-        raise DiscreteActionsError(f"--out must end in .npz, got {args.out!r}")
-    if not out.parent.is_dir():
-        raise DiscreteActionsError(f"--out: directory {str(out.parent)!r} does not exist")
+    out = check_out_path(args.out, "--out")  # before the simulation, not after it
     t0 = time.perf_counter()
     es = collect(seed=args.seed, n_wheels=args.wheels, n_null=args.null, n_open_space=args.open_space)
     save(es, out)

@@ -224,16 +224,22 @@ def _pymunk_version() -> str:
 
 
 # -- file format -----------------------------------------------------------------------------
+def check_out_path(path: str | os.PathLike, name: str = "out") -> Path:
+    """``path`` as a Path if an experience set can be written there (.npz, existing directory)."""
+    path = Path(path)
+    if path.suffix != ".npz":
+        raise DiscreteActionsError(f"{name} must end in .npz, got {str(path)!r}")
+    if not path.parent.is_dir():
+        raise DiscreteActionsError(f"{name}: directory {str(path.parent)!r} does not exist")
+    return path
+
+
 def save(es: ExperienceSet, path: str | os.PathLike) -> Path:
     """Write ``es`` to ``path`` (.npz) atomically: a temporary file, then a rename.
 
     An interrupted or failed write leaves ``path`` as it was (absent or the old file).
     """
-    path = Path(path)
-    if path.suffix != ".npz":
-        raise DiscreteActionsError(f"out must end in .npz, got {str(path)!r}")
-    if not path.parent.is_dir():
-        raise DiscreteActionsError(f"out: directory {str(path.parent)!r} does not exist")
+    path = check_out_path(path)
     arrays = {
         "schema": np.array(SCHEMA),
         "channels": np.array(es.channels),

@@ -69,10 +69,17 @@ def tiling_starts(es: ExperienceSet, L: int, stride: int | None = None) -> list[
 
 
 def check_L(es: ExperienceSet, L: int) -> int:
+    """``L`` as an int in [2, the shortest experience's length]."""
+    L = check_int("L", L, 2)
     shortest = int(es.lengths.min())
-    if isinstance(L, (int, np.integer)) and not isinstance(L, bool) and L > shortest:
+    if L > shortest:
         raise DiscreteActionsError(f"L must be at most {shortest} (the shortest experience), got {L}")
-    return check_int("L", L, 2, shortest)
+    return L
+
+
+def n_windows(es: ExperienceSet, L: int) -> int:
+    """How many (experience, start) pairs a window of length ``L`` fits: len(valid_starts)."""
+    return int(np.sum(es.lengths - check_L(es, L) + 1))
 
 
 def raw_windows(data: np.ndarray, starts: np.ndarray, L: int) -> np.ndarray:

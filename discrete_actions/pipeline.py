@@ -198,8 +198,7 @@ class Pipeline:
 
     def check(self, cfg: Config) -> Config:
         """Checks that need the data: L fits every experience, k at most M."""
-        lseq.check_L(self.es, cfg.L)
-        n_starts = len(lseq.valid_starts(self.es, cfg.L))
+        n_starts = lseq.n_windows(self.es, cfg.L)
         if cfg.M > n_starts:
             raise DiscreteActionsError(f"M must be at most {n_starts} (the L-sequences there are), got {cfg.M}")
         if cfg.k > cfg.M:

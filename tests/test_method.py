@@ -264,3 +264,10 @@ def test_figures_draw_with_no_screened_centroid(planted):
     for fig in (figures.figure1(res, planted.es), figures.figure2(res)):
         fig.canvas.draw()
         plt.close(fig)
+
+
+def test_window_count_matches_the_starts(planted):
+    for L in (2, 20, 600):
+        assert lseq.n_windows(planted.es, L) == len(lseq.valid_starts(planted.es, L))
+    with pytest.raises(DiscreteActionsError, match="L must be at most 600"):
+        lseq.n_windows(planted.es, 601)
