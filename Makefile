@@ -18,7 +18,7 @@ reproduce: $(STAMP)
 
 test: $(STAMP)
 	$(PY) -m ruff check discrete_actions tests benchmarks tools notebooks
-	$(PY) -m pytest tests --nbval notebooks --nbval-sanitize-with notebooks/sanitize.cfg
+	$(PY) -m pytest tests --nbval notebooks --nbval-sanitize-with notebooks/sanitize.cfg --nbval-cell-timeout=900
 
 lint: $(STAMP)
 	$(PY) -m ruff check discrete_actions tests benchmarks tools notebooks

@@ -403,6 +403,18 @@ def cdist(X: np.ndarray, Y: np.ndarray, band: int | None = None) -> np.ndarray:
     return _cdist(X, Y, _radius(band))
 
 
+def path(x: np.ndarray, y: np.ndarray, band: int | None = None) -> tuple[list[tuple[int, int]], float]:
+    """The optimal warping path between two (L, d) series and their DTW distance, as
+    tslearn's ``dtw_path`` (same tie-breaking), without its compile time in every new kernel."""
+    X, Y = _series_pair(np.asarray(x)[None], np.asarray(y)[None])
+    n, m = X.shape[1], Y.shape[1]
+    acc = np.empty((n + 1, m + 1))
+    _acc_matrix(X[0], _channel_major(Y)[0], _radius(band), acc, np.empty(m))
+    out = np.empty((n + m, 2), dtype=np.int64)
+    length = _path(acc, out)
+    return [(int(i), int(j)) for i, j in out[-length:]], float(np.sqrt(acc[n, m]))
+
+
 def dba(X: np.ndarray, init: np.ndarray, band: int | None = None, max_iter: int = 30, tol: float = 1e-5) -> np.ndarray:
     """Petitjean's DBA barycenter of ``X`` (n, L, d) from ``init`` (L', d), as tslearn's."""
     X = np.ascontiguousarray(X, dtype=np.float64)

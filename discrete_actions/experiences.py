@@ -331,3 +331,19 @@ def _validate(es: ExperienceSet, where: str) -> None:
         raise DiscreteActionsError(f"{where}: wheels experiences need finite params")
     if not np.all(np.isfinite(es.samples)):
         raise DiscreteActionsError(f"{where}: samples contain NaN or infinity")
+
+
+SHIPPED_ENV = "DISCRETE_ACTIONS_DATA"
+
+
+def shipped_path() -> Path:
+    """Where the shipped experience set is: ``$DISCRETE_ACTIONS_DATA`` if set, else the
+    repository's ``data/experiences.npz``."""
+    if os.environ.get(SHIPPED_ENV):
+        return Path(os.environ[SHIPPED_ENV])
+    return Path(__file__).resolve().parents[1] / "data" / "experiences.npz"
+
+
+def load_shipped() -> ExperienceSet:
+    """The shipped experience set (seed 0, the one every notebook and ``reproduce`` use)."""
+    return load(shipped_path())

@@ -127,3 +127,12 @@ def tile(es: ExperienceSet, scaler: Scaler, stride: int | None = None) -> tuple[
     starts = np.concatenate(per_exp)
     owner = np.concatenate([np.full(len(s), i) for i, s in enumerate(per_exp)])
     return scaler.scale(raw_windows(unwrapped(es), starts, scaler.L)), owner
+
+
+def window(es: ExperienceSet, scaler: Scaler, experience: int, start: int = 0) -> np.ndarray:
+    """One scaled window (L, 5) of ``experience`` from sample ``start``, as the clustering sees it."""
+    experience = check_int("experience", experience, 0, es.n - 1)
+    start = check_int("start", start, 0, int(es.lengths[experience]) - scaler.L)
+    a = int(es.offsets[experience])
+    data = unwrapped(es)
+    return scaler.scale(raw_windows(data, np.array([a + start]), scaler.L))[0]

@@ -105,3 +105,34 @@ def _gtest(member: np.ndarray, n: np.ndarray) -> np.ndarray:
             p[j] = stats.chi2_contingency(table, correction=False, lambda_="log-likelihood")[1]
     # A p-value that underflows to 0 is reported as the smallest positive float: p lies in (0, 1].
     return np.maximum(p, np.finfo(float).tiny)
+
+
+def null_rejection_rate(
+    n: np.ndarray,
+    controller: np.ndarray,
+    test: str = "randomization",
+    alpha: float = 0.01,
+    shuffles: int = 200,
+    randomizations: int = 1000,
+    seed: int | np.random.Generator = 0,
+) -> float:
+    """How often ``test`` calls a centroid distinctive when nothing is: the controller labels
+    are shuffled among the experiences ``shuffles`` times, and the share of all (controller,
+    centroid) tests with p < alpha is returned. A valid test gives about ``alpha``.
+    """
+    alpha = check_float("alpha", alpha, 0.0, 1.0, open_lo=True, open_hi=True)
+    shuffles = check_int("shuffles", shuffles, 1, 100_000)
+    rng = np.random.default_rng(seed)
+    rejected = total = 0
+    for _ in range(shuffles):
+        res = test_centroids(n, rng.permutation(controller), test, randomizations, rng)
+        rejected += int(np.sum(res.p < alpha))
+        total += res.p.size
+    return rejected / total
+
+
+def shares(n: np.ndarray, controller: np.ndarray, name: str) -> tuple[np.ndarray, np.ndarray]:
+    """(p(C | name), p(C | not name)) per centroid: shares of windows labelled C (paper 2.2)."""
+    mine = np.asarray(controller) == name
+    inside, outside = n[mine].sum(axis=0), n[~mine].sum(axis=0)
+    return inside / max(inside.sum(), 1), outside / max(outside.sum(), 1)

@@ -196,6 +196,11 @@ class Pipeline:
             store.popitem(last=False)
         return value
 
+    def is_cached(self, stage: str, cfg: Config, extra: tuple = ()) -> bool:
+        """Whether ``stage`` for ``cfg`` is in the cache (a panel uses it to warn of a slow step)."""
+        check_choice("stage", stage, tuple(STAGES))
+        return tuple(getattr(cfg, f) for f in STAGES[stage]) + extra in self._cache[stage]
+
     def check(self, cfg: Config) -> Config:
         """Checks that need the data: L fits every experience, k at most M."""
         n_starts = lseq.n_windows(self.es, cfg.L)

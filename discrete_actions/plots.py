@@ -137,3 +137,134 @@ def animate_run(sim: Simulator, r: float, l: float, seconds: float = 8.0, every:
         return [robot, path, *patches]
 
     return animation.FuncAnimation(fig, update, frames=len(frames), interval=every * DT * 1000, blit=False)
+
+
+def experience(es, i: int) -> plt.Figure:
+    """Experience ``i`` of a recorded set: where the robot went (in a pen drawn without its
+    objects, which moved during collection) and its four velocity channels against time."""
+    e = es.experience(i)
+    samples, pose = e["samples"], e["pose"]
+    fig = plt.figure(figsize=(11, 4.2), dpi=80)
+    ax = fig.add_axes((0.03, 0.12, 0.3, 0.78))
+    s = float(es.meta.get("pen", {}).get("size", 5.0))
+    ax.plot([0, s, s, 0, 0], [0, 0, s, s, 0], color="black", lw=2)
+    colour = CONTROLLER_COLOURS[str(e["controller"])]
+    ax.plot(pose[:, 0], pose[:, 1], color=colour, lw=2)
+    ax.plot(pose[0, 0], pose[0, 1], "o", color=colour, label="start")
+    ax.plot(pose[-1, 0], pose[-1, 1], "s", color=colour, label="end")
+    ax.set_xlim(-0.1, s + 0.1)
+    ax.set_ylim(-0.1, s + 0.1)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.legend(fontsize=7, loc="upper left")
+    params = "" if e["controller"] != "wheels" else f"(r={e['params'][0]:.0f}, l={e['params'][1]:.0f})"
+    ax.set_title(f"experience {i}: {e['controller']}{params}", fontsize=10)
+    t = np.arange(len(samples)) * es.dt
+    for k, (title, cols, names, rect) in enumerate(
+        [
+            ("wheel speeds (mm/s)", (1, 2), ("right", "left"), (0.42, 0.57, 0.55, 0.33)),
+            ("translational (mm/s) and rotational (deg/s) velocity", (3, 4), ("translational", "rotational"),
+             (0.42, 0.12, 0.55, 0.33)),
+        ]
+    ):  # fmt: skip
+        a = fig.add_axes(rect)
+        for c, n, col in zip(cols, names, ("#0072B2", "#D55E00")):
+            a.plot(t, samples[:, c], color=col, lw=1, label=n)
+        a.axhline(0, color="#cccccc", lw=0.6, zorder=0)
+        a.set_title(title, fontsize=9)
+        a.legend(fontsize=7, loc="upper right")
+        if k == 0:
+            a.tick_params(labelbottom=False)
+    a.set_xlabel("time (s)")
+    return fig
+
+
+def dtw_alignment(x: np.ndarray, y: np.ndarray, band: int | None = None, channel: int = 3,
+                  names: tuple[str, str] = ("x", "y")) -> plt.Figure:  # fmt: skip
+    """How DTW matches two windows (L, d): the two series of one ``channel`` with the matched
+    samples joined (left) and the warping path over the cost matrix (right). The path is
+    DTW path over all channels (``dtw.path``, as tslearn's), with a Sakoe-Chiba ``band`` if given."""
+    from . import dtw
+
+    path, dist = dtw.path(x, y, band)
+    euclid = float(np.linalg.norm(x - y))
+    fig, (left, right) = plt.subplots(1, 2, figsize=(11, 3.8), dpi=80, gridspec_kw={"width_ratios": [2.2, 1]})
+    t = np.arange(len(x))
+    gap = 1.2 * (np.ptp(np.r_[x[:, channel], y[:, channel]]) or 1.0)
+    for i, j in path[:: max(1, len(path) // 60)]:
+        left.plot([i, j], [x[i, channel] + gap, y[j, channel]], color="#bbbbbb", lw=0.7, zorder=1)
+    left.plot(t, x[:, channel] + gap, color="#0072B2", lw=2, label=f"{names[0]} (raised by {gap:.2g})")
+    left.plot(t, y[:, channel], color="#D55E00", lw=2, label=names[1])
+    left.set_xlabel("sample (10 ms each)")
+    left.set_ylabel(f"{CHANNELS[channel].replace('_', ' ')} (scaled)")
+    left.legend(fontsize=8, loc="upper left")
+    left.set_title(f"DTW = {dist:.2f}, Euclidean = {euclid:.2f}  (grey: matched samples)", fontsize=10)
+    cost = ((x[:, None, :] - y[None, :, :]) ** 2).sum(axis=-1)
+    right.imshow(cost, origin="lower", cmap="Greys", aspect="equal")
+    p = np.array(path)
+    right.plot(p[:, 1], p[:, 0], color="#D55E00", lw=2)
+    if band is not None:
+        right.plot(t, t + band, color="#56B4E9", ls="--", lw=1)
+        right.plot(t, t - band, color="#56B4E9", ls="--", lw=1)
+        right.set_xlim(-0.5, len(y) - 0.5)
+        right.set_ylim(-0.5, len(x) - 0.5)
+    right.set_xlabel(f"sample of {names[1]}")
+    right.set_ylabel(f"sample of {names[0]}")
+    right.set_title("warping path over the cost matrix" + ("" if band is None else f" (band {band})"), fontsize=10)
+    fig.tight_layout()
+    return fig
+
+
+def all_paths(es, ax: plt.Axes | None = None) -> plt.Axes:
+    """Every experience's path in the pen, coloured by controller (true poses, for plots only)."""
+    if ax is None:
+        _, ax = plt.subplots(figsize=(5.5, 5.5), dpi=80)
+    s = float(es.meta.get("pen", {}).get("size", 5.0))
+    ax.plot([0, s, s, 0, 0], [0, 0, s, s, 0], color="black", lw=2)
+    seen = set()
+    for i in range(es.n):
+        e = es.experience(i)
+        name = str(e["controller"])
+        ax.plot(e["pose"][:, 0], e["pose"][:, 1], color=CONTROLLER_COLOURS[name], lw=0.9, alpha=0.8,
+                label=None if name in seen else name)  # fmt: skip
+        seen.add(name)
+    ax.set_xlim(-0.1, s + 0.1)
+    ax.set_ylim(-0.1, s + 0.1)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.legend(fontsize=8, loc="upper left", framealpha=0.9)
+    ax.set_title(f"Where the robot went in all {es.n} experiences")
+    return ax
+
+
+PIPELINE_STEPS = (
+    ("experiences", "120 runs of 3 controllers,\nsensors every 10 ms", "01-02"),
+    ("L-sequences", "M windows of L samples,\nscaled channels", "04"),
+    ("alphabet", "DTW k-means:\nk centroids", "03-04"),
+    ("distinctive\noutcomes", "p(C | P) vs p(C | not P)", "05"),
+    ("distinctive\nexperiences", "runs where C is\nover-represented", "06"),
+    ("discrete\nactions", "grid of (r, l), KL test,\nsignificant cells", "07"),
+)
+
+
+def pipeline_diagram() -> plt.Figure:
+    """The method as one picture: its steps left to right, with the notebook of each."""
+    fig, ax = plt.subplots(figsize=(12, 2.6), dpi=80)
+    n = len(PIPELINE_STEPS)
+    for i, (name, what, nb) in enumerate(PIPELINE_STEPS):
+        x = i * 2.0
+        ax.add_patch(plt.Rectangle((x, 0.9), 1.6, 1.0, facecolor=OKABE_ITO[i % 7], alpha=0.35, edgecolor="black"))
+        ax.text(x + 0.8, 1.4, name, ha="center", va="center", fontsize=10, fontweight="bold")
+        ax.text(x + 0.8, 0.55, what, ha="center", va="center", fontsize=8)
+        ax.text(x + 0.8, 2.1, f"notebook {nb}", ha="center", va="center", fontsize=8, color="#555555")
+        if i < n - 1:
+            ax.annotate("", xy=(x + 2.0, 1.4), xytext=(x + 1.6, 1.4), arrowprops={"arrowstyle": "->", "lw": 1.5})
+    ax.text(2 * n - 1.1, -0.15, "notebook 08: checked against the simulator's truth and shuffled data",
+            ha="right", fontsize=8, color="#555555")  # fmt: skip
+    ax.set_xlim(-0.2, 2 * n - 0.2)
+    ax.set_ylim(-0.35, 2.4)
+    ax.axis("off")
+    ax.set_title("The method, step by step (the wheels parameters enter only at the last step)")
+    return fig

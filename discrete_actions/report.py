@@ -41,6 +41,31 @@ def to_dict(result: Result, data: str | None = None) -> dict:
     return {"config": config, "centroids": centroids, "actions": actions, "notes": list(result.notes)}
 
 
+def actions_line(result: Result) -> str:
+    """One line: how many actions, and their names (what the panels print under a figure)."""
+    acts = result.actions
+    cfg = result.config
+    if not acts:
+        return f"No significant discrete action at alpha = {cfg.alpha} (correction: {cfg.correction})."
+    names = ", ".join(f"{a.label} (C{a.centroid}, p = {a.p_value:.2g})" for a in acts)
+    motions = len({a.label for a in acts})
+    return (
+        f"{len(acts)} action{'s' if len(acts) != 1 else ''}, {motions} different motion{'s' if motions != 1 else ''}"
+        f" at alpha = {cfg.alpha} (correction: {cfg.correction}): {names}."
+    )
+
+
+def outcome_table(result: Result) -> str:
+    """Sign and p-value per controller (rows) and centroid (columns), as plain text."""
+    ct = result.centroid_tests
+    k = ct.p.shape[1]
+    lines = [f"{'':11s}" + "".join(f"{'C' + str(c):>14s}" for c in range(k))]
+    for i, name in enumerate(ct.controllers):
+        lines.append(f"{name:11s}" + "".join(f"{result.signs[i, c]} ({ct.p[i, c]:.2g})".rjust(14) for c in range(k)))
+    lines.append(f"{'outcome':11s}" + "".join(f"{lab:>14s}" for lab in result.outcome_labels))
+    return "\n".join(lines)
+
+
 def summary_markdown(result: Result, es: ExperienceSet) -> str:
     """A short readable report of ``result``."""
     cfg = result.config

@@ -1,63 +1,456 @@
-"""Widget panels for the notebooks (ipywidgets 8).
+"""Widget panels for the notebooks (ipywidgets 8): one panel per notebook, built here.
 
-The panels only wire sliders to library functions; what they compute is testable without a
-browser. Sliders use ``continuous_update=False`` because each change runs a simulation.
+A notebook cell stays one line (``widgets.actions_panel(pipe)``). Every panel draws with a
+library function (``figures``, ``plots``) and computes through the caching ``Pipeline``, so
+what it shows is testable without a browser: ``tests/test_widgets.py`` sets control values and
+reads ``panel.result`` and ``panel.message``.
+
+Conventions, the same in every panel:
+
+- sliders never update while dragged (``continuous_update=False``): each change recomputes;
+- every control's range gives a valid run on the shipped data; a combination that still has no
+  result (no action found, an unreadable settings file) is a message in the panel, not a
+  traceback;
+- a change that needs the slow step (an L or k change reclusters, about 2 s) shows a progress
+  bar while it runs; alpha, correction and grid changes reuse the cache and redraw in well
+  under a second (``benchmarks/bench_widgets.py``);
+- the method panels save their settings to ``settings.json`` and load them, so a student's
+  choices in one notebook carry to the next (``discrete_actions.settings``).
 """
 
 from __future__ import annotations
 
+import html
+import io
+import os
+import time
+from collections.abc import Callable, Sequence
+from pathlib import Path
+
 import ipywidgets as widgets
 import matplotlib.pyplot as plt
+import numpy as np
 
-from . import plots
+from . import dtw, figures, plots, report, settings
+from . import lsequences as lseq
+from .checks import DiscreteActionsError
 from .controllers import Wheels
-from .experiences import run_experience
+from .experiences import ExperienceSet, run_experience
+from .pipeline import Config, Pipeline, Result
 from .robot import Simulator
 
+ALPHAS = (0.001, 0.005, 0.01, 0.02, 0.05, 0.1)
+EXPERIENCE_ALPHAS = (0.001, 0.01, 0.05, 0.1, 0.2)
+BANDS = (("full DTW", None), ("0 (Euclidean)", 0), ("1", 1), ("2", 2), ("5", 5), ("10", 10))
+WIDE = {"description_width": "initial"}
 
+
+# -- controls --------------------------------------------------------------------------------
 def slider(description: str, value: float, lo: float, hi: float, step: float = 1.0) -> widgets.FloatSlider:
     """A float slider with the package's defaults (no continuous update, readable label)."""
     return widgets.FloatSlider(
         value=value, min=lo, max=hi, step=step, description=description,
-        continuous_update=False, style={"description_width": "initial"},
-        layout=widgets.Layout(width="420px"),
+        continuous_update=False, style=WIDE, layout=widgets.Layout(width="420px"),
     )  # fmt: skip
 
 
-def robot_run(r: float, l: float, seconds: float = 10.0, seed: int = 0):
+def int_slider(description: str, value: int, lo: int, hi: int, step: int = 1) -> widgets.IntSlider:
+    return widgets.IntSlider(
+        value=value, min=lo, max=hi, step=step, description=description,
+        continuous_update=False, style=WIDE, layout=widgets.Layout(width="360px"),
+    )  # fmt: skip
+
+
+def choice_slider(description: str, value: object, options: Sequence) -> widgets.SelectionSlider:
+    return widgets.SelectionSlider(
+        options=list(options), value=value, description=description,
+        continuous_update=False, style=WIDE, layout=widgets.Layout(width="360px"),
+    )  # fmt: skip
+
+
+def _toggle(description: str, value: str, options: Sequence[str]) -> widgets.ToggleButtons:
+    return widgets.ToggleButtons(options=list(options), value=value, description=description, style=WIDE)
+
+
+# The controls a method panel can offer, per Config field: (factory, the values it allows).
+# Every allowed value gives a valid run on any set whose shortest experience has >= 100 samples.
+CONTROLS: dict[str, tuple[Callable, Callable[[object], bool]]] = {
+    "L": (lambda v: int_slider("L (samples per window)", v, 20, 100, 10), lambda v: v in range(20, 101, 10)),
+    "k": (lambda v: int_slider("k (centroids)", v, 2, 12), lambda v: v in range(2, 13)),
+    "band": (
+        lambda v: widgets.Dropdown(options=BANDS, value=v, description="DTW band", style=WIDE),
+        lambda v: v in dict(BANDS).values(),
+    ),
+    "test": (lambda v: _toggle("test", v, ("randomization", "gtest")), lambda v: v in ("randomization", "gtest")),
+    "alpha": (lambda v: choice_slider("alpha", v, ALPHAS), lambda v: v in ALPHAS),
+    "experience_alpha": (
+        lambda v: choice_slider("experience alpha", v, EXPERIENCE_ALPHAS),
+        lambda v: v in EXPERIENCE_ALPHAS,
+    ),
+    "grid": (lambda v: int_slider("grid G (G x G cells)", v, 2, 12), lambda v: v in range(2, 13)),
+    "correction": (lambda v: _toggle("correction", v, ("none", "holm", "bh")), lambda v: v in ("none", "holm", "bh")),
+}
+
+
+def control(field: str, value: object) -> widgets.ValueWidget:
+    """The panel control for Config ``field`` set to ``value``; a clear error if it cannot show it."""
+    if field not in CONTROLS:
+        raise DiscreteActionsError(f"field must be one of {sorted(CONTROLS)}, got {field!r}")
+    make, allowed = CONTROLS[field]
+    if not allowed(value):
+        raise DiscreteActionsError(f"{field} = {value!r} is outside what the panel offers")
+    return make(value)
+
+
+# -- panels ----------------------------------------------------------------------------------
+class Panel(widgets.VBox):
+    """Controls, a progress bar, a one-line message and an output area.
+
+    ``draw(values)`` draws into the output and returns the message to show. A
+    ``DiscreteActionsError`` becomes the message (in red); any other exception is a bug and
+    propagates. ``seconds`` is how long the last refresh took.
+    """
+
+    def __init__(self, controls: dict[str, widgets.ValueWidget], draw: Callable[[dict], str], extra: Sequence = ()):
+        self.controls = controls
+        self.message = widgets.HTML()
+        self.progress = widgets.IntProgress(min=0, max=1, layout=widgets.Layout(width="220px", display="none"))
+        self.out = widgets.Output()
+        self.seconds = 0.0
+        self._draw = draw
+        self._hold = False
+        for w in controls.values():
+            w.observe(self._changed, names="value")
+        box = widgets.HBox(list(controls.values()), layout=widgets.Layout(flex_flow="row wrap"))
+        super().__init__([box, *extra, widgets.HBox([self.progress, self.message]), self.out])
+        self.refresh()
+
+    @property
+    def values(self) -> dict:
+        return {name: w.value for name, w in self.controls.items()}
+
+    def set_values(self, **values) -> None:
+        """Set several controls at once and redraw once."""
+        self._hold = True
+        try:
+            for name, v in values.items():
+                self.controls[name].value = v
+        finally:
+            self._hold = False
+        self.refresh()
+
+    def _changed(self, _change) -> None:
+        if not self._hold:
+            self.refresh()
+
+    def say(self, text: str, ok: bool = True) -> None:
+        colour = "#333333" if ok else "#B00020"
+        self.message.value = f"<span style='color:{colour}'>{html.escape(text)}</span>"
+
+    def step(self, text: str, i: int, n: int) -> None:
+        """Show step ``i`` of ``n`` of a slow computation."""
+        self.progress.max = n
+        self.progress.value = i
+        self.progress.layout.display = ""
+        self.say(f"{text} ({i + 1}/{n})")
+
+    def refresh(self) -> None:
+        t0 = time.perf_counter()
+        self.out.clear_output(wait=True)
+        with self.out:
+            try:
+                self.say(self._draw(self.values) or "")
+            except DiscreteActionsError as e:
+                self.say(str(e), ok=False)
+            finally:
+                self.progress.layout.display = "none"
+                plt.close("all")
+        self.seconds = time.perf_counter() - t0
+
+
+def _show(fig: plt.Figure, out: widgets.Output | None = None) -> None:
+    """Show ``fig`` as a PNG in the current output (or ``out``) and close it.
+
+    Rendered here rather than by the inline backend, whose default tight bounding box
+    redraws every figure twice; the package's figures lay themselves out to fit.
+    """
+    from IPython.display import Image, display
+
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=fig.dpi)
+    plt.close(fig)
+    if out is None:
+        display(Image(data=buf.getvalue()))
+    else:
+        with out:
+            out.clear_output(wait=True)
+            display(Image(data=buf.getvalue()))
+
+
+class MethodPanel(Panel):
+    """A panel over the method: some Config fields as controls, the rest from the settings.
+
+    ``view(panel, result)`` draws the result and returns the message. The panel starts from
+    the settings saved at ``settings_path`` if there are any (the student's choices from an
+    earlier notebook), otherwise from ``start`` (the defaults).
+    """
+
+    def __init__(
+        self,
+        pipe: Pipeline,
+        fields: Sequence[str],
+        view: Callable[[MethodPanel, Result], str],
+        settings_path: str | os.PathLike = settings.DEFAULT_PATH,
+        start: Config | None = None,
+        extra_controls: dict[str, widgets.ValueWidget] | None = None,
+    ):
+        if not isinstance(pipe, Pipeline):
+            raise DiscreteActionsError(f"pipe must be a Pipeline, got {type(pipe).__name__}")
+        self.pipe = pipe
+        self.fields = tuple(fields)
+        self.settings_path = Path(settings_path)
+        self.result: Result | None = None
+        self._view = view
+        base, self._note = settings.load_or_default(self.settings_path, start)
+        controls, base = self._controls_for(base)
+        self.base = base
+        controls |= extra_controls or {}
+        save = widgets.Button(description="save settings", icon="save", tooltip=f"write {self.settings_path}")
+        load = widgets.Button(description="load settings", icon="folder-open", tooltip=f"read {self.settings_path}")
+        save.on_click(lambda _: self.save())
+        load.on_click(lambda _: self.load())
+        super().__init__(controls, self._draw_method, extra=[widgets.HBox([save, load])])
+
+    def _controls_for(self, base: Config) -> tuple[dict, Config]:
+        controls = {}
+        for f in self.fields:
+            value = getattr(base, f)
+            try:
+                controls[f] = control(f, value)
+            except DiscreteActionsError:
+                default = getattr(Config(), f)
+                self._note += f"; {f} = {value!r} is outside this panel's range, so {default!r}"
+                base = base.replace(**{f: default})
+                controls[f] = control(f, default)
+        return controls, base
+
+    @property
+    def config(self) -> Config:
+        return self.base.replace(**{f: self.controls[f].value for f in self.fields})
+
+    def compute(self, cfg: Config) -> Result:
+        """Run the method, showing progress when the slow stages are not cached."""
+        pipe = self.pipe
+        pipe.check(cfg)
+        if not pipe.is_cached("alphabet", cfg):
+            steps = (
+                ("sampling the L-sequences", pipe.sequences),
+                (f"clustering {cfg.M} L-sequences into k = {cfg.k} centroids with DTW k-means", pipe.alphabet),
+                ("writing every experience in the new alphabet", pipe.tokens),
+                ("testing which outcomes each controller causes", pipe.centroid_tests),
+                ("testing the grid of wheels parameters", pipe.run),
+            )
+            for i, (text, stage) in enumerate(steps):
+                self.step(text, i, len(steps))
+                stage(cfg)
+        return pipe.run(cfg)
+
+    def _draw_method(self, _values: dict) -> str:
+        self.result = None
+        result = self.compute(self.config)
+        self.result = result
+        text = self._view(self, result)
+        if self._note:
+            text, self._note = f"{text} [{self._note}]", ""
+        return text
+
+    def save(self) -> Path:
+        try:
+            path = settings.save(self.config, self.settings_path)
+        except DiscreteActionsError as e:
+            self.say(str(e), ok=False)
+            return self.settings_path
+        shown = ", ".join(f"{f} = {getattr(self.config, f)}" for f in self.fields)
+        self.say(f"saved to {path} ({shown}); the next notebook's panel starts from these settings")
+        return path
+
+    def load(self) -> None:
+        try:
+            cfg = settings.load(self.settings_path)
+        except DiscreteActionsError as e:
+            self.say(str(e), ok=False)
+            return
+        self._note = f"loaded {self.settings_path}"
+        _, self.base = self._controls_for(cfg)
+        self.set_values(**{f: getattr(self.base, f) for f in self.fields})
+
+
+# -- one panel per notebook ------------------------------------------------------------------
+def robot_run(r: float, l: float, seconds: float = 10.0, seed: int = 0):  # noqa: E741
     """Run wheels(r, l) for ``seconds`` (10-20) from the start of pen ``seed``: (sim, samples, pose)."""
     sim = Simulator(seed=seed)
     samples, _, pose = run_experience(sim, Wheels(r, l), seconds)
     return sim, samples, pose
 
 
-def robot_panel(seed: int = 0) -> widgets.VBox:
-    """Pick r and l (mm/s, the paper's range [-100, 200] widened to the motors' [-400, 400])
-    and see the 10 s trajectory and the five sensor traces."""
-    r = slider("right wheel r (mm/s)", 150.0, -400.0, 400.0, 10.0)
-    l = slider("left wheel l (mm/s)", 50.0, -400.0, 400.0, 10.0)
+def robot_panel(seed: int = 0) -> Panel:
+    """Notebook 01. Pick r and l (mm/s, the paper's range [-100, 200] widened to the motors'
+    [-400, 400]) and see the 10 s trajectory and the sensor traces."""
+    controls = {
+        "r": slider("right wheel r (mm/s)", 150.0, -400.0, 400.0, 10.0),
+        "l": slider("left wheel l (mm/s)", 50.0, -400.0, 400.0, 10.0),
+    }
 
-    def show(r: float, l: float) -> None:
-        sim, samples, pose = robot_run(r, l, seed=seed)
-        fig = plt.figure(figsize=(11, 4.2))
+    def draw(v: dict) -> str:
+        sim, samples, pose = robot_run(v["r"], v["l"], seed=seed)
+        fig = plt.figure(figsize=(11, 4.2), dpi=80)
         ax = fig.add_axes((0.02, 0.1, 0.32, 0.8))
-        plots.trajectories(sim, [pose], [f"r={r:g}, l={l:g}"], ax=ax)
-        t = [i * 0.01 for i in range(len(samples))]
+        plots.trajectories(sim, [pose], [f"r={v['r']:g}, l={v['l']:g}"], ax=ax)
+        t = np.arange(len(samples)) * 0.01
         for k, (name, rect) in enumerate(
-            [
-                ("right/left wheel (mm/s)", (0.42, 0.55, 0.55, 0.37)),
-                ("translational (mm/s), rotational (deg/s)", (0.42, 0.1, 0.55, 0.37)),
-            ]
-        ):
+            [("right/left wheel (mm/s)", (0.42, 0.55, 0.55, 0.37)),
+             ("translational (mm/s), rotational (deg/s)", (0.42, 0.1, 0.55, 0.37))]
+        ):  # fmt: skip
             a = fig.add_axes(rect)
-            cols = (1, 2) if k == 0 else (3, 4)
-            names = ("right", "left") if k == 0 else ("translational", "rotational")
+            cols, names = ((1, 2), ("right", "left")) if k == 0 else ((3, 4), ("translational", "rotational"))
             for c, n, colour in zip(cols, names, ("#0072B2", "#D55E00")):
                 a.plot(t, samples[:, c], color=colour, lw=1, label=n)
             a.set_title(name, fontsize=9)
             a.legend(fontsize=7, loc="upper right")
         a.set_xlabel("time (s)")
-        plt.show()
+        _show(fig)
+        return (
+            f"measured over the run: translational {samples[:, 3].mean():.0f} mm/s, "
+            f"rotational {samples[:, 4].mean():.1f} deg/s"
+        )
 
-    out = widgets.interactive_output(show, {"r": r, "l": l})
-    return widgets.VBox([widgets.HBox([r, l]), out])
+    return Panel(controls, draw)
+
+
+def experience_panel(es: ExperienceSet) -> Panel:
+    """Notebook 02. Step through the recorded experiences one by one."""
+    controls = {"experience": int_slider("experience", 0, 0, es.n - 1)}
+
+    def draw(v: dict) -> str:
+        i = v["experience"]
+        _show(plots.experience(es, i))
+        return f"experience {i} of {es.n}: {es.controller[i]}, {es.durations[i]:.1f} s"
+
+    return Panel(controls, draw)
+
+
+def delayed(x: np.ndarray, d: int) -> np.ndarray:
+    """The window ``x`` (L, d) with its motion starting ``d`` samples later (the first sample held)."""
+    return np.concatenate([np.repeat(x[:1], d, axis=0), x[: len(x) - d]])
+
+
+def dtw_panel(es: ExperienceSet, experience: int, other: int, L: int = 50, start: int = 0) -> Panel:
+    """Notebook 03. How DTW aligns a window of ``experience`` with the same window delayed, and
+    how far it stays from a window of ``other`` (a different motion), as the band changes."""
+    scaler = lseq.fit_scaler(es, L)
+    x = lseq.window(es, scaler, experience, start)
+    z = lseq.window(es, scaler, other, start)
+    controls = {
+        "band": widgets.Dropdown(options=BANDS, value=None, description="DTW band", style=WIDE),
+        "delay": int_slider("delay (samples)", 10, 0, 25),
+    }
+
+    def draw(v: dict) -> str:
+        d, band = v["delay"], v["band"]
+        y = delayed(x, d)
+        _show(plots.dtw_alignment(x, y, band, names=(f"experience {experience}", f"delayed by {d}")))
+        dist = dtw.cdist(np.stack([y, z]), x[None], band)[:, 0]
+        return (
+            f"same motion delayed: DTW {dist[0]:.2f}, Euclidean {np.linalg.norm(x - y):.2f}; "
+            f"experience {other} (another motion): DTW {dist[1]:.2f}, Euclidean {np.linalg.norm(x - z):.2f}"
+        )
+
+    return Panel(controls, draw)
+
+
+def alphabet_panel(pipe: Pipeline, experience: int = 0, settings_path=settings.DEFAULT_PATH) -> MethodPanel:
+    """Notebook 04. Choose L and k; see the centroids and one experience written as tokens.
+
+    The centroid picture (32 small plots) is redrawn only when the alphabet changes, not when
+    only the experience does."""
+    extra = {"experience": int_slider("experience", experience, 0, pipe.es.n - 1)}
+    pictures = widgets.Output()
+    drawn: list = [None]  # the alphabet the centroid picture shows
+
+    def view(panel: MethodPanel, result: Result) -> str:
+        labels, owner, _ = panel.pipe.tokens(result.config)
+        if drawn[0] is not result.alphabet:
+            _show(figures.centroids(result), out=pictures)
+            drawn[0] = result.alphabet
+        _show(figures.token_strip(result, panel.pipe.es, panel.values["experience"], labels, owner))
+        return f"L = {result.config.L}, k = {result.config.k}: inertia {result.alphabet.inertia:.1f}"
+
+    panel = MethodPanel(pipe, ("L", "k"), view, settings_path, extra_controls=extra)
+    panel.children = (*panel.children[:-1], pictures, panel.children[-1])
+    return panel
+
+
+def outcomes_panel(pipe: Pipeline, settings_path=settings.DEFAULT_PATH) -> MethodPanel:
+    """Notebook 05. Choose the test and alpha; see which outcomes each controller causes."""
+
+    def view(panel: MethodPanel, result: Result) -> str:
+        es = panel.pipe.es
+        _show(figures.outcome_shares(result, result.window_counts, es.controller, "wheels"))
+        print(report.outcome_table(result))
+        n_sig = int(np.sum(result.signs != "0"))
+        alpha = result.config.alpha
+        return f"{n_sig} of {result.signs.size} (controller, centroid) pairs are distinctive at alpha = {alpha}"
+
+    return MethodPanel(pipe, ("test", "alpha"), view, settings_path)
+
+
+def figure1_panel(pipe: Pipeline, settings_path=settings.DEFAULT_PATH) -> MethodPanel:
+    """Notebook 06. Choose the experience-selection level; see the paper's Figure 1."""
+
+    def view(panel: MethodPanel, result: Result) -> str:
+        _show(figures.figure1(result, panel.pipe.es))
+        sel = result.distinctive.selected[result.wheels]
+        return (
+            f"experience alpha = {result.config.experience_alpha}: {int(sel.any(axis=1).sum())} of "
+            f"{len(result.wheels)} wheels runs are distinctive for some centroid, {int(sel.sum())} "
+            f"(run, outcome) pairs in all"
+        )
+
+    return MethodPanel(pipe, ("experience_alpha",), view, settings_path)
+
+
+def actions_panel(pipe: Pipeline, settings_path=settings.DEFAULT_PATH) -> MethodPanel:
+    """Notebook 07. Choose the grid, alpha and the correction; see the paper's Figure 2."""
+
+    def view(panel: MethodPanel, result: Result) -> str:
+        _show(figures.figure2(result))
+        return report.actions_line(result)
+
+    return MethodPanel(pipe, ("grid", "alpha", "correction"), view, settings_path)
+
+
+def null_panel(
+    pipe: Pipeline, shuffles: int = 20, settings_path=settings.DEFAULT_PATH, pipes: Sequence[Pipeline] | None = None
+) -> MethodPanel:
+    """Notebook 08. The wheels parameters shuffled ``shuffles`` times: how many actions appear,
+    at each alpha, under each correction, where none can be real? ``pipes`` (from
+    ``validation.shuffled_pipelines``) reuses null data sets already tested."""
+    from .validation import null_actions, shuffled_pipelines
+
+    pipes = list(pipes) if pipes is not None else shuffled_pipelines(pipe, shuffles)
+    shuffles = len(pipes)
+
+    def view(panel: MethodPanel, result: Result) -> str:
+        cfg = result.config
+        slow = not pipes[-1].is_cached("grid_test", cfg, (int(next(iter(result.tests), 0)),))
+        progress = (lambda i, n: panel.step(f"null data set {i + 1} of {n}: testing the grid", i, n)) if slow else None
+        found = null_actions(pipes, cfg, progress=progress)
+        real = {c: len(panel.pipe.run(cfg.replace(correction=c)).actions) for c in found}
+        _show(figures.null_counts(found, real))
+        return (
+            f"alpha = {cfg.alpha}: the {shuffles} shuffled data sets give {found['none'].sum()} false actions in "
+            f"all without a correction ({real['none']} on the real data), {found['holm'].sum()} with Holm "
+            f"({real['holm']}), {found['bh'].sum()} with BH ({real['bh']})"
+        )
+
+    return MethodPanel(pipe, ("alpha",), view, settings_path)

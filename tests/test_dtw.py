@@ -93,3 +93,19 @@ def test_kmeans_bad_input():
         alphabet.fit(X, 2, engine="gpu")
     with pytest.raises(DiscreteActionsError, match="same d"):
         dtw.cdist(np.zeros((2, 4, 1)), np.zeros((2, 4, 2)))
+
+
+@settings(max_examples=30, deadline=None)
+@given(
+    n=st.integers(2, 15), m=st.integers(2, 15), d=st.integers(1, 3),
+    band=st.one_of(st.none(), st.integers(0, 6)), seed=st.integers(0, 2**16),
+)  # fmt: skip
+def test_warping_path_equals_tslearns(n, m, d, band, seed):
+    from tslearn.metrics import dtw_path
+
+    rng = np.random.default_rng(seed)
+    x, y = rng.normal(size=(n, d)), rng.normal(size=(m, d))
+    path, dist = dtw.path(x, y, band)
+    ref_path, ref_dist = dtw_path(x, y, **tslearn_params(band))
+    assert path == [tuple(p) for p in ref_path]
+    assert np.isclose(dist, ref_dist, rtol=1e-12)

@@ -1,0 +1,249 @@
+"""Self-check graders for the notebooks' exercises.
+
+Each grader takes a student's answer (and, where the answer depends on the data, the data it
+was computed from), works the right answer out with the library, and returns a ``Feedback``
+that says "Right" or "Not yet" with a hint. It never prints the answer itself. An answer of
+``...`` or ``None`` is "not answered yet". ``tests/test_exercises.py`` checks that every
+grader accepts the right answer and rejects wrong ones.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import stats
+
+from .checks import check_choice, check_int
+from .experiences import ExperienceSet
+from .robot import RobotSpec
+
+
+@dataclass(frozen=True)
+class Feedback:
+    """The verdict on one answer; ``bool(feedback)`` is whether it was right."""
+
+    ok: bool
+    message: str
+    answered: bool = True
+
+    def __bool__(self) -> bool:
+        return self.ok
+
+    def __repr__(self) -> str:
+        if not self.answered:
+            return self.message
+        return ("Right! " if self.ok else "Not yet. ") + self.message
+
+
+UNANSWERED = "No answer yet: replace the ... with your answer and run the cell again."
+
+
+def _unanswered(answer: object) -> Feedback | None:
+    if answer is None or answer is Ellipsis:
+        return Feedback(False, UNANSWERED, answered=False)
+    return None
+
+
+def _number(answer: object, what: str) -> float | Feedback:
+    try:
+        value = float(answer)  # type: ignore[arg-type]
+    except (TypeError, ValueError):
+        return Feedback(False, f"{what} should be a number, got {answer!r}.")
+    if not math.isfinite(value):
+        return Feedback(False, f"{what} should be a finite number, got {answer!r}.")
+    return value
+
+
+def _close(answer: object, truth: float, what: str, rel: float = 0.02, abs_: float = 1e-9, hint: str = "") -> Feedback:
+    if (f := _unanswered(answer)) is not None:
+        return f
+    value = _number(answer, what)
+    if isinstance(value, Feedback):
+        return value
+    if abs(value - truth) <= max(rel * abs(truth), abs_):
+        return Feedback(True, f"{what} = {value:g}.")
+    direction = "too large" if value > truth else "too small"
+    return Feedback(False, f"{value:g} is {direction}. {hint}".strip())
+
+
+# -- 01 the robot -------------------------------------------------------------------------------
+def spin_in_place(r: object, l: object = None) -> Feedback:  # noqa: E741
+    """Exercise 1.1: a command (r, l), r != l, under which the robot turns on the spot."""
+    if (f := _unanswered(r)) is not None or (f := _unanswered(l)) is not None:
+        return f
+    r_, l_ = _number(r, "r"), _number(l, "l")
+    for v in (r_, l_):
+        if isinstance(v, Feedback):
+            return v
+    if r_ == l_:
+        return Feedback(False, "With r = l the robot drives straight (or stands still); pick r != l.")
+    if max(abs(r_), abs(l_)) > 400:
+        return Feedback(False, "The motors accept -400 to 400 mm/s.")
+    v = (r_ + l_) / 2
+    if abs(v) > 1e-9:
+        return Feedback(False, f"Its forward speed (r + l) / 2 is {v:g} mm/s, so it drives a circle, not a spin.")
+    return Feedback(True, f"(r, l) = ({r_:g}, {l_:g}): v = 0, so the robot spins in place.")
+
+
+def full_turn_time(seconds: object, r: float = 100.0, l: float = -100.0) -> Feedback:  # noqa: E741
+    """Exercise 1.2: how long wheels(r, l) takes to turn a full circle, from w = (r - l) / b."""
+    omega = (r - l) / 1000.0 / RobotSpec().wheelbase  # rad/s
+    truth = 2 * math.pi / abs(omega)
+    return _close(seconds, truth, "the time for a full turn (s)", rel=0.05, hint="Use w = (r - l) / b in rad/s.")
+
+
+# -- 02 collecting experiences ------------------------------------------------------------------
+def time_share(es: ExperienceSet, controller: str, share: object) -> Feedback:
+    """Exercise 2.1: the share (0-1) of all recorded time the robot spent under ``controller``."""
+    controller = check_choice("controller", controller, ("wheels", "null", "open_space"))
+    truth = es.durations[es.controller == controller].sum() / es.durations.sum()
+    if _unanswered(share) is None and isinstance(v := _number(share, "share"), float) and v > 1:
+        return Feedback(False, "Give the share as a fraction between 0 and 1, not a percentage.")
+    return _close(share, truth, f"the share of time under {controller}", rel=0.01,
+                  hint="Add up the durations of those runs and divide by all of them.")  # fmt: skip
+
+
+# -- 03 dynamic time warping --------------------------------------------------------------------
+BY_HAND = (np.array([1.0, 3.0, 4.0, 4.0]), np.array([1.0, 1.0, 3.0, 5.0]))
+
+
+def dtw_by_hand(distance: object) -> Feedback:
+    """Exercise 3.1: the DTW distance (tslearn's: root of the summed squared differences along
+    the best path) between the two short sequences of ``BY_HAND``."""
+    from tslearn.metrics import dtw
+
+    truth = float(dtw(BY_HAND[0][:, None], BY_HAND[1][:, None]))
+    euclid = float(np.linalg.norm(BY_HAND[0] - BY_HAND[1]))
+    if _unanswered(distance) is None and isinstance(v := _number(distance, "distance"), float):
+        if abs(v - euclid) < 1e-3:
+            return Feedback(False, "That is the Euclidean distance: DTW may match one sample to several.")
+        if abs(v - truth**2) < 1e-3 and truth**2 != truth:
+            return Feedback(False, "That is the squared cost; tslearn reports its square root.")
+    return _close(distance, truth, "the DTW distance", rel=0.005,
+                  hint="Fill in the cumulative cost table cell by cell, then take the square root.")  # fmt: skip
+
+
+# -- 04 the alphabet ----------------------------------------------------------------------------
+def token_count(es: ExperienceSet, i: int, L: int, count: object) -> Feedback:
+    """Exercise 4.1: how many tokens experience ``i`` becomes with non-overlapping windows of L."""
+    i = check_int("i", i, 0, es.n - 1)
+    L = check_int("L", L, 2, int(es.lengths.min()))
+    truth = int(es.lengths[i] // L)
+    if (f := _unanswered(count)) is not None:
+        return f
+    v = _number(count, "count")
+    if isinstance(v, Feedback):
+        return v
+    if v == truth:
+        return Feedback(True, f"experience {i} has {es.lengths[i]} samples, so {truth} whole windows of {L}.")
+    return Feedback(False, f"{v:g} is {'too many' if v > truth else 'too few'}: count whole windows only.")
+
+
+# -- 05 distinctive outcomes --------------------------------------------------------------------
+def d_value(counts: np.ndarray, controller: np.ndarray, name: str, centroid: int, d: object) -> Feedback:
+    """Exercise 5.1: d = p(C | P) - p(C | not P) from the window counts (n_experiences, k)."""
+    counts = np.asarray(counts)
+    centroid = check_int("centroid", centroid, 0, counts.shape[1] - 1)
+    mine = np.asarray(controller) == name
+    inside, outside = counts[mine].sum(axis=0), counts[~mine].sum(axis=0)
+    truth = inside[centroid] / inside.sum() - outside[centroid] / outside.sum()
+    hint = "Shares of windows: C's windows over all windows, inside and outside the controller."
+    return _close(d, truth, f"d for C{centroid} and {name}", rel=0.01, abs_=1e-4, hint=hint)
+
+
+# -- 06 distinctive experiences -----------------------------------------------------------------
+def binomial_p(windows: int, hits: int, density: float, p: object) -> Feedback:
+    """Exercise 6.1: P(X >= hits), X ~ Binomial(windows, density): is the run distinctive?"""
+    windows = check_int("windows", windows, 1)
+    hits = check_int("hits", hits, 0, windows)
+    truth = float(stats.binom.sf(hits - 1, windows, density))
+    if _unanswered(p) is None and isinstance(v := _number(p, "p"), float):
+        if abs(v - stats.binom.sf(hits, windows, density)) <= 0.02 * truth:
+            return Feedback(False, "That is P(X > hits); the test needs P(X >= hits), sf(hits - 1).")
+    return _close(p, truth, "the binomial p-value", rel=0.02, hint="One-sided: the chance of at least this many.")
+
+
+# -- 07 discrete actions ------------------------------------------------------------------------
+def kl_one_cell(n_cells: int, D: object) -> Feedback:
+    """Exercise 7.1: D when every distinctive experience falls in one of ``n_cells`` cells."""
+    n_cells = check_int("n_cells", n_cells, 1)
+    if _unanswered(D) is None and isinstance(v := _number(D, "D"), float) and v < 0:
+        return Feedback(False, "A KL divergence is never negative.")
+    return _close(D, math.log(n_cells), "D", rel=0.005, hint="Only one term of the sum is non-zero.")
+
+
+# -- 08 ground truth and null data --------------------------------------------------------------
+def familywise_error(n_tests: int, alpha: float, probability: object) -> Feedback:
+    """Exercise 8.1: the chance of at least one false action among ``n_tests`` independent
+    tests at ``alpha`` when nothing is there."""
+    n_tests = check_int("n_tests", n_tests, 1)
+    truth = 1 - (1 - alpha) ** n_tests
+    if _unanswered(probability) is None and isinstance(v := _number(probability, "probability"), float):
+        if n_tests > 1 and abs(v - n_tests * alpha) < 1e-9:
+            return Feedback(False, "n * alpha is the expected number of false actions, not the chance of one.")
+    return _close(probability, truth, "the family-wise error rate", rel=0.01,
+                  hint="Work out the chance that none of the tests rejects first.")  # fmt: skip
+
+
+# -- conceptual checks, each worked out from the library rather than stored ---------------------
+NOTEBOOK_OF_STAGE = {
+    "sequences": 4, "alphabet": 4, "tokens": 4, "centroid_tests": 5, "distinctive": 6, "grid_test": 7, "null_ranks": 7,
+}  # fmt: skip
+
+
+def parameters_enter(notebook: object) -> Feedback:
+    """Exercise 0.1: the notebook (step) where the wheels parameters (r, l) first enter the method."""
+    from .pipeline import STAGES
+
+    # The first stage whose cache key holds the grid is the first that looks at (r, l).
+    first = next(stage for stage, keys in STAGES.items() if "grid" in keys)
+    truth = NOTEBOOK_OF_STAGE[first]
+    if (f := _unanswered(notebook)) is not None:
+        return f
+    v = _number(notebook, "notebook")
+    if isinstance(v, Feedback):
+        return v
+    if v == truth:
+        return Feedback(True, "only the grid tests look at (r, l); every step before them ignores the parameters.")
+    if v < truth:
+        return Feedback(False, f"Notebook {v:g}'s step never looks at r or l: it would give the same result if you "
+                               "shuffled them. Look later.")  # fmt: skip
+    return Feedback(False, "Earlier than that.")
+
+
+def band_for_euclidean(band: object) -> Feedback:
+    """Exercise 3.2: the Sakoe-Chiba band radius at which DTW is the Euclidean distance."""
+    from . import dtw
+
+    if (f := _unanswered(band)) is not None:
+        return f
+    v = _number(band, "band")
+    if isinstance(v, Feedback):
+        return v
+    if v != int(v) or v < 0:
+        return Feedback(False, "A band radius is a whole number >= 0.")
+    rng = np.random.default_rng(0)
+    x, y = rng.normal(size=(2, 1, 30, 2))
+    same = np.isclose(dtw.cdist(x, y, int(v))[0, 0], np.linalg.norm(x - y))
+    if same:
+        return Feedback(True, f"with band {int(v)} the path can only be the diagonal: sample i meets sample i.")
+    return Feedback(False, f"With band {int(v)} the path can still leave the diagonal, so DTW can be smaller.")
+
+
+def still_centroid(result, centroid: object) -> Feedback:
+    """Exercise 4.2: which centroid of ``result`` stands for the robot standing still?"""
+    phys = result.centroids_physical
+    speed = np.abs(phys[:, :, 3]).mean(axis=1) + np.abs(phys[:, :, 4]).mean(axis=1)
+    truth = int(np.argmin(speed))
+    if (f := _unanswered(centroid)) is not None:
+        return f
+    v = _number(centroid, "centroid")
+    if isinstance(v, Feedback):
+        return v
+    if v == truth:
+        return Feedback(True, f"C{truth}'s velocities stay near 0 across the window.")
+    if not 0 <= v < len(phys):
+        return Feedback(False, f"The centroids are numbered 0 to {len(phys) - 1}.")
+    return Feedback(False, f"C{v:g} moves: look at its translational and rotational rows.")

@@ -1,0 +1,104 @@
+"""Every self-check grader accepts the right answer and rejects wrong ones (issue 5)."""
+
+import math
+import re
+
+import numpy as np
+import pytest
+from scipy import stats
+
+from discrete_actions import exercises
+from discrete_actions.pipeline import Pipeline
+from tests.planted import planted_set
+from tests.test_method import CHEAP
+
+
+@pytest.fixture(scope="module")
+def es():
+    return planted_set(seed=3)
+
+
+@pytest.fixture(scope="module")
+def result(es):
+    return Pipeline(es).run(CHEAP)
+
+
+def verdicts(grader, right, wrongs):
+    """The grader's verdict on the right answer, on each wrong one, and on no answer."""
+    ok = grader(right)
+    assert ok.ok and bool(ok) and repr(ok).startswith("Right!"), repr(ok)
+    for wrong in wrongs:
+        no = grader(wrong)
+        assert not no.ok and repr(no).startswith("Not yet."), (wrong, repr(no))
+        if isinstance(right, float) and not right.is_integer():
+            # never gives the answer away
+            assert not re.search(rf"(?<![\d.]){re.escape(f'{right:.3g}')}(?!\d)", no.message), no.message
+    for nothing in (..., None):
+        empty = grader(nothing)
+        assert not empty.ok and not empty.answered and repr(empty) == exercises.UNANSWERED
+
+
+def test_spin_in_place():
+    verdicts(lambda a: exercises.spin_in_place(*a) if isinstance(a, tuple) else exercises.spin_in_place(a, a),
+             (120, -120), [(100, 100), (100, -50), (500, -500), ("fast", 1)])  # fmt: skip
+
+
+def test_full_turn_time():
+    truth = 2 * math.pi * 0.33 / 0.2
+    verdicts(exercises.full_turn_time, truth, [truth / 2, truth * 1.2, 360 / 34.7 * 2, "ten", float("nan")])
+    assert exercises.full_turn_time(10.4).ok  # within 5%: a number read off a plot is fine
+
+
+def test_time_share(es):
+    truth = es.durations[es.controller == "wheels"].sum() / es.durations.sum()
+    verdicts(lambda a: exercises.time_share(es, "wheels", a), truth, [0.5, truth * 100, 96 / 120 + 0.05])
+    assert "percentage" in exercises.time_share(es, "wheels", truth * 100).message
+
+
+def test_dtw_by_hand_knows_the_two_usual_mistakes():
+    verdicts(exercises.dtw_by_hand, math.sqrt(2), [2.0, math.sqrt(6), 1.0])
+    assert "Euclidean" in exercises.dtw_by_hand(math.sqrt(6)).message
+    assert "squared" in exercises.dtw_by_hand(2.0).message
+
+
+def test_band_for_euclidean():
+    verdicts(exercises.band_for_euclidean, 0, [1, 5, -1, 0.5])
+
+
+def test_token_count(es):
+    truth = int(es.lengths[4] // 20)
+    verdicts(lambda a: exercises.token_count(es, 4, 20, a), truth, [truth + 1, truth - 1, es.lengths[4]])
+
+
+def test_still_centroid(result):
+    phys = result.centroids_physical
+    truth = int(np.argmin(np.abs(phys[:, :, 3:]).mean(axis=(1, 2))))
+    others = [c for c in range(result.alphabet.k) if c != truth]
+    verdicts(lambda a: exercises.still_centroid(result, a), truth, [*others, 99])
+
+
+def test_d_value(es, result):
+    n = result.window_counts
+    m = es.controller == "null"
+    truth = n[m, 0].sum() / n[m].sum() - n[~m, 0].sum() / n[~m].sum()
+    verdicts(lambda a: exercises.d_value(n, es.controller, "null", 0, a), truth, [-truth, truth + 0.1, 0.0])
+
+
+def test_binomial_p_knows_the_off_by_one():
+    truth = stats.binom.sf(5, 30, 0.1)
+    verdicts(lambda a: exercises.binomial_p(30, 6, 0.1, a), truth, [stats.binom.sf(6, 30, 0.1), 0.5, 0.001])
+    assert "sf(hits - 1)" in exercises.binomial_p(30, 6, 0.1, stats.binom.sf(6, 30, 0.1)).message
+
+
+def test_kl_one_cell():
+    verdicts(lambda a: exercises.kl_one_cell(36, a), math.log(36), [36, 1 / 36, -math.log(36), math.log(35)])
+
+
+def test_familywise_error():
+    truth = 1 - 0.99**8
+    verdicts(lambda a: exercises.familywise_error(8, 0.01, a), truth, [0.08, 0.01, 0.99**8])
+    assert "expected number" in exercises.familywise_error(8, 0.01, 0.08).message
+
+
+def test_parameters_enter():
+    verdicts(exercises.parameters_enter, 7, [4, 5, 6, 8])
