@@ -56,10 +56,15 @@ def _number(answer: object, what: str) -> float | Feedback:
     return value
 
 
-def _close(answer: object, truth: float, what: str, rel: float = 0.02, abs_: float = 1e-9, hint: str = "") -> Feedback:
+def _value(answer: object, what: str) -> float | Feedback:
+    """The answer as a number, or the Feedback that says why there is none."""
     if (f := _unanswered(answer)) is not None:
         return f
-    value = _number(answer, what)
+    return _number(answer, what)
+
+
+def _close(answer: object, truth: float, what: str, rel: float = 0.02, abs_: float = 1e-9, hint: str = "") -> Feedback:
+    value = _value(answer, what)
     if isinstance(value, Feedback):
         return value
     if abs(value - truth) <= max(rel * abs(truth), abs_):
@@ -131,9 +136,7 @@ def token_count(es: ExperienceSet, i: int, L: int, count: object) -> Feedback:
     i = check_int("i", i, 0, es.n - 1)
     L = check_int("L", L, 2, int(es.lengths.min()))
     truth = int(es.lengths[i] // L)
-    if (f := _unanswered(count)) is not None:
-        return f
-    v = _number(count, "count")
+    v = _value(count, "count")
     if isinstance(v, Feedback):
         return v
     if v == truth:
@@ -200,9 +203,7 @@ def parameters_enter(notebook: object) -> Feedback:
     # The first stage whose cache key holds the grid is the first that looks at (r, l).
     first = next(stage for stage, keys in STAGES.items() if "grid" in keys)
     truth = NOTEBOOK_OF_STAGE[first]
-    if (f := _unanswered(notebook)) is not None:
-        return f
-    v = _number(notebook, "notebook")
+    v = _value(notebook, "notebook")
     if isinstance(v, Feedback):
         return v
     if v == truth:
@@ -217,9 +218,7 @@ def band_for_euclidean(band: object) -> Feedback:
     """Exercise 3.2: the Sakoe-Chiba band radius at which DTW is the Euclidean distance."""
     from . import dtw
 
-    if (f := _unanswered(band)) is not None:
-        return f
-    v = _number(band, "band")
+    v = _value(band, "band")
     if isinstance(v, Feedback):
         return v
     if v != int(v) or v < 0:
@@ -237,9 +236,7 @@ def still_centroid(result, centroid: object) -> Feedback:
     phys = result.centroids_physical
     speed = np.abs(phys[:, :, 3]).mean(axis=1) + np.abs(phys[:, :, 4]).mean(axis=1)
     truth = int(np.argmin(speed))
-    if (f := _unanswered(centroid)) is not None:
-        return f
-    v = _number(centroid, "centroid")
+    v = _value(centroid, "centroid")
     if isinstance(v, Feedback):
         return v
     if v == truth:
