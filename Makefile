@@ -5,7 +5,7 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed-stamp
 
-.PHONY: reproduce test lint lab notebooks benchmark data clean
+.PHONY: reproduce test lint lab notebooks benchmark data clean screenshots
 
 $(STAMP): pyproject.toml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -24,6 +24,7 @@ lint: $(STAMP)
 	$(PY) -m ruff check discrete_actions tests benchmarks tools notebooks
 
 lab: $(STAMP)
+	$(PY) -m discrete_actions doctor --lab-settings
 	$(VENV)/bin/jupyter lab notebooks
 
 # Re-execute every notebook in place so the committed outputs are what the library prints now.
@@ -32,6 +33,11 @@ notebooks: $(STAMP)
 
 benchmark: $(STAMP)
 	$(PY) benchmarks/bench_simulator.py
+
+# The README's panel screenshots, from the browser tests (needs Debian's chromium).
+screenshots: $(STAMP)
+	$(PY) -m pytest -q tests/test_browser.py
+	cp tests/browser_shots/robot_panel.png tests/browser_shots/dtw_panel.png tests/browser_shots/figure2_panel.png docs/img/
 
 # Regenerate the shipped experience set (tests/test_data.py checks it matches).
 data: $(STAMP)

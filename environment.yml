@@ -22,5 +22,6 @@ dependencies:
   - nbformat>=5.9
   - nbclient>=0.8
   - ipykernel>=6.25
+  - playwright>=1.40
   - pip:
       - -e .

@@ -1,7 +1,9 @@
 """The command line: ``python -m discrete_actions COMMAND ...``.
 
-Commands: ``simulate`` records an experience set, ``summary`` describes one. Every error in the
-input is one line on stderr and a non-zero exit, never a traceback.
+Commands: ``simulate`` records an experience set, ``summary`` describes one, ``reproduce``
+runs the method, ``course`` copies the notebooks for a class, ``doctor`` checks the
+installation. Every error in the input is one line on stderr and a non-zero exit, never a
+traceback.
 """
 
 from __future__ import annotations
@@ -48,7 +50,7 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--out", required=True, help="output .npz file (written atomically)")
 
     rep = sub.add_parser("reproduce", help="learn the discrete actions and write the paper's figures")
-    rep.add_argument("--data", default="data/experiences.npz", help="an experience set .npz")
+    rep.add_argument("--data", default=None, help="an experience set .npz (default: the shipped one)")
     rep.add_argument("--L", type=int, default=50, help="L-sequence length in samples (default 50 = 0.5 s)")
     rep.add_argument("--M", type=int, default=2400, help="L-sequences sampled for clustering (default 2400)")
     rep.add_argument("--k", type=int, default=8, help="number of centroids (default 8)")
@@ -65,7 +67,16 @@ def build_parser() -> argparse.ArgumentParser:
     rep.add_argument("--out", required=True, help="output directory")
 
     summ = sub.add_parser("summary", help="describe a recorded experience set")
-    summ.add_argument("--data", default="data/experiences.npz", help="an experience set .npz")
+    summ.add_argument("--data", default=None, help="an experience set .npz (default: the shipped one)")
+
+    course = sub.add_parser("course", help="copy the notebooks to a folder, for a class")
+    course.add_argument("dir", metavar="DIR", help="folder to write the notebooks to (created if needed)")
+    course.add_argument("--student", action="store_true", help="leave out the solution cells")
+    course.add_argument("--force", action="store_true", help="overwrite notebooks already in DIR")
+
+    doc = sub.add_parser("doctor", help="check the installation: versions, widgets, numba cache, data")
+    doc.add_argument("--lab-settings", action="store_true",
+                     help="first set JupyterLab's windowing mode to 'defer' in this environment")  # fmt: skip
     return parser
 
 
@@ -78,6 +89,10 @@ def main(argv: Sequence[str] | None = None) -> int:
             return _reproduce(args)
         if args.command == "summary":
             return _summary(args)
+        if args.command == "course":
+            return _course(args)
+        if args.command == "doctor":
+            return _doctor(args.lab_settings)
     except DiscreteActionsError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
@@ -100,12 +115,39 @@ def _simulate(args: argparse.Namespace) -> int:
     return 0
 
 
+def _data(path: str | None):
+    from .experiences import load, shipped_path
+
+    return load(shipped_path() if path is None else path)
+
+
 def _summary(args: argparse.Namespace) -> int:
-    from .experiences import load
     from .summary import describe
 
-    print(describe(load(args.data)))
+    print(describe(_data(args.data)))
     return 0
+
+
+def _course(args: argparse.Namespace) -> int:
+    from .course import copy_course
+
+    written = copy_course(args.dir, student=args.student, force=args.force)
+    edition = "student edition, no solutions" if args.student else "teacher's edition, with solutions"
+    print(f"wrote {len(written)} files to {args.dir} ({edition}); open them with: jupyter lab {args.dir}")
+    return 0
+
+
+def _doctor(lab_settings: bool) -> int:
+    from .doctor import run, write_lab_settings
+
+    if lab_settings:
+        print(f"wrote {write_lab_settings()}")
+    checks = run()
+    for c in checks:
+        print(c.line())
+    bad = [c.name for c in checks if not c.ok]
+    print("all good" if not bad else f"{len(bad)} problem(s): {', '.join(bad)}")
+    return 1 if bad else 0
 
 
 def _reproduce(args: argparse.Namespace) -> int:
@@ -115,7 +157,6 @@ def _reproduce(args: argparse.Namespace) -> int:
     from pathlib import Path
 
     from . import report
-    from .experiences import load
     from .pipeline import Config, Pipeline
 
     cfg = Config(
@@ -127,10 +168,10 @@ def _reproduce(args: argparse.Namespace) -> int:
     if out.exists() and not out.is_dir():
         raise DiscreteActionsError(f"--out {args.out!r} exists and is not a directory")
     t0 = time.perf_counter()
-    es = load(args.data)
+    es = _data(args.data)
     pipe = Pipeline(es)
     result = pipe.run(cfg)
-    report.write(result, es, out, data=args.data)
+    report.write(result, es, out, data=args.data or "shipped")
     total = time.perf_counter() - t0
     print(report.summary_markdown(result, es))
     split = ", ".join(f"{k} {v:.1f} s" for k, v in pipe.timings.items())

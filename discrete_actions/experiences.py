@@ -23,7 +23,7 @@ import numpy as np
 from . import __version__
 from .checks import DiscreteActionsError, check_choice, check_float, check_int
 from .controllers import CONTROLLERS, Controller, Null, OpenSpace, Wheels
-from .files import atomic_write
+from .files import atomic_write, package_dir
 from .robot import CHANNEL_UNITS, CHANNELS, DT, RobotSpec, Simulator
 from .world import PenSpec
 
@@ -338,10 +338,10 @@ SHIPPED_ENV = "DISCRETE_ACTIONS_DATA"
 
 def shipped_path() -> Path:
     """Where the shipped experience set is: ``$DISCRETE_ACTIONS_DATA`` if set, else the
-    repository's ``data/experiences.npz``."""
+    package's ``data/experiences.npz`` (in the checkout, or inside the installed wheel)."""
     if os.environ.get(SHIPPED_ENV):
         return Path(os.environ[SHIPPED_ENV])
-    return Path(__file__).resolve().parents[1] / "data" / "experiences.npz"
+    return package_dir("data") / "experiences.npz"
 
 
 def load_shipped() -> ExperienceSet:

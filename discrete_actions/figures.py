@@ -88,6 +88,9 @@ def figure2(result: Result, max_cols: int = 4) -> plt.Figure:
         for cell in a.cells:
             ax.add_patch(Rectangle((cell.l[0], cell.r[0]), cell_w, cell_w, fill=False, edgecolor="#D55E00", lw=2.5))
         ax.plot([lo, hi], [lo, hi], ls=":", color="#56B4E9", lw=1)
+        # The centroid's own colour and marker, as in Figure 1 and the centroid pictures.
+        ax.plot(lo + 0.06 * (hi - lo), hi - 0.06 * (hi - lo), ms=10, mec="black", mew=0.6, ls="none",
+                **centroid_style(a.centroid))  # fmt: skip
         ax.set_title(f"{a.label} (C{a.centroid})\np = {a.p_value:.2g}, outcome: {a.outcome_label}", fontsize=9)
         if i % cols == 0:
             ax.set_ylabel("right wheel r (mm/s)")

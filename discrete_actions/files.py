@@ -1,12 +1,17 @@
-"""Atomic file writes: a temporary file in the target's directory, then a rename.
+"""Files: atomic writes, and where the package's own notebooks and data are.
 
 An interrupted or failed write never leaves a half-written or empty file at the target: it is
 either the old file (or absent) or the complete new one.
+
+The notebooks and the shipped experience set live in the repository's ``notebooks/`` and
+``data/``; a wheel carries them as ``discrete_actions._notebooks`` and ``discrete_actions._data``
+(pyproject.toml). ``package_dir`` finds them either way.
 """
 
 from __future__ import annotations
 
 import contextlib
+import importlib.resources
 import os
 import tempfile
 from collections.abc import Iterator
@@ -40,3 +45,14 @@ def write_text(path: str | os.PathLike, text: str) -> Path:
     with atomic_write(path) as f:
         f.write(text.encode("utf-8"))
     return Path(path)
+
+
+def package_dir(name: str) -> Path:
+    """The folder of the package's ``notebooks`` or ``data``: inside an installed wheel, or in
+    the source checkout this module belongs to (an editable install)."""
+    if name not in ("notebooks", "data"):
+        raise ValueError(f"name must be 'notebooks' or 'data', got {name!r}")
+    try:
+        return Path(str(importlib.resources.files(f"discrete_actions._{name}")))
+    except ModuleNotFoundError:
+        return Path(__file__).resolve().parents[1] / name

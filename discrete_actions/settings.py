@@ -51,12 +51,13 @@ def load(path: str | os.PathLike = DEFAULT_PATH) -> Config:
 
 
 def load_or_default(path: str | os.PathLike = DEFAULT_PATH, default: Config | None = None) -> tuple[Config, str]:
-    """``load(path)`` if the file exists, else ``default``; with a sentence saying which."""
+    """``load(path)`` if the file exists, else ``default``; with a sentence saying where the
+    settings came from (empty when nothing was saved: the default needs no comment)."""
     path = Path(path)
     what = "default settings" if default is None else "the notebook's settings"
     default = default or Config()
     if not path.exists():
-        return default, f"{what} (nothing saved yet)"
+        return default, ""
     try:
         return load(path), f"settings loaded from {path}"
     except DiscreteActionsError as e:

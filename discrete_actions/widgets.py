@@ -304,19 +304,22 @@ def robot_panel(seed: int = 0) -> Panel:
     def draw(v: dict) -> str:
         sim, samples, pose = robot_run(v["r"], v["l"], seed=seed)
         fig = plt.figure(figsize=(11, 4.2), dpi=80)
-        ax = fig.add_axes((0.02, 0.1, 0.32, 0.8))
+        ax = fig.add_axes((0.06, 0.12, 0.28, 0.78))
         plots.trajectories(sim, [pose], [f"r={v['r']:g}, l={v['l']:g}"], ax=ax)
         t = np.arange(len(samples)) * 0.01
         for k, (name, rect) in enumerate(
-            [("right/left wheel (mm/s)", (0.42, 0.55, 0.55, 0.37)),
-             ("translational (mm/s), rotational (deg/s)", (0.42, 0.1, 0.55, 0.37))]
+            [("right and left wheel speed (mm/s)", (0.42, 0.57, 0.55, 0.33)),
+             ("translational (mm/s) and rotational (deg/s) velocity", (0.42, 0.12, 0.55, 0.33))]
         ):  # fmt: skip
             a = fig.add_axes(rect)
             cols, names = ((1, 2), ("right", "left")) if k == 0 else ((3, 4), ("translational", "rotational"))
             for c, n, colour in zip(cols, names, ("#0072B2", "#D55E00")):
                 a.plot(t, samples[:, c], color=colour, lw=1, label=n)
+            a.axhline(0, color="#cccccc", lw=0.6, zorder=0)
             a.set_title(name, fontsize=9)
             a.legend(fontsize=7, loc="upper right")
+            if k == 0:
+                a.tick_params(labelbottom=False)
         a.set_xlabel("time (s)")
         _show(fig)
         return (

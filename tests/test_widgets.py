@@ -162,4 +162,4 @@ def test_settings_round_trip_and_errors(tmp_path):
     with pytest.raises(DiscreteActionsError, match="does not exist"):
         settings.save(cfg, tmp_path / "no" / "s.json")
     cfg2, why = settings.load_or_default(tmp_path / "missing.json")
-    assert cfg2 == Config() and "nothing saved" in why
+    assert cfg2 == Config() and why == ""

@@ -1,0 +1,264 @@
+"""The panels in a real browser: JupyterLab 4 served on 127.0.0.1, driven by Playwright in
+Debian's Chromium (issue 6; ../shared/BROWSER-TESTS.md has the recipe).
+
+Each test opens a fresh copy of a notebook, runs all its cells, moves a control the way a
+student would (keyboard on the slider, or a value typed into its readout) and checks that the
+panel's message and figure change to what the library says they should be. Screenshots of the
+panels go to ``tests/browser_shots/`` (``docs/img/`` holds the README's copies).
+
+Under ``CI=true`` a missing Chromium or Playwright is a failure; elsewhere the tests skip.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import os
+import re
+import shutil
+import signal
+import socket
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from discrete_actions import report, widgets
+from discrete_actions.experiences import load_shipped
+from discrete_actions.pipeline import Config, Pipeline
+
+ROOT = Path(__file__).resolve().parents[1]
+SHOTS = Path(__file__).resolve().parent / "browser_shots"
+CHROMIUM = Path("/usr/bin/chromium")
+ARGS = [
+    "--disable-gpu", "--disable-dev-shm-usage", "--disable-background-networking",
+    "--disable-component-update", "--disable-sync", "--no-first-run",
+    "--host-resolver-rules=MAP * ~NOTFOUND , EXCLUDE 127.0.0.1",
+]  # fmt: skip
+
+
+def _need_browser():
+    missing = []
+    if not CHROMIUM.exists():
+        missing.append(f"{CHROMIUM} (apt-get install chromium)")
+    try:
+        import playwright.sync_api  # noqa: F401
+    except ImportError:
+        missing.append("the playwright package (pip install playwright)")
+    if missing:
+        message = "browser tests need " + " and ".join(missing)
+        if os.environ.get("CI") == "true":
+            pytest.fail(message)
+        pytest.skip(message)
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@pytest.fixture(scope="module")
+def lab(tmp_path_factory):
+    """A JupyterLab server on a temporary copy of the notebooks, with its own config."""
+    _need_browser()
+    base = tmp_path_factory.mktemp("lab")
+    work = base / "notebooks"
+    work.mkdir()
+    for name in ("01_the_robot.ipynb", "03_dynamic_time_warping.ipynb", "07_discrete_actions.ipynb"):
+        shutil.copy(ROOT / "notebooks" / name, work / name)
+    config = base / "config"
+    (config / "labconfig").mkdir(parents=True)
+    (config / "labconfig" / "page_config.json").write_text(
+        json.dumps({"disabledExtensions": {"@jupyterlab/apputils-extension:announcements": True}})
+    )
+    tracker = base / "settings" / "@jupyterlab" / "notebook-extension"
+    tracker.mkdir(parents=True)
+    (tracker / "tracker.jupyterlab-settings").write_text(json.dumps({"windowingMode": "defer"}))
+    env = os.environ | {
+        "JUPYTER_CONFIG_DIR": str(config),
+        "JUPYTER_RUNTIME_DIR": str(base / "runtime"),
+        "JUPYTERLAB_SETTINGS_DIR": str(base / "settings"),
+        "JUPYTERLAB_WORKSPACES_DIR": str(base / "workspaces"),
+    }
+    port = _free_port()
+    cmd = [
+        sys.executable, "-m", "jupyter", "lab", "--allow-root", "--no-browser", "--ServerApp.ip=127.0.0.1",
+        f"--port={port}", "--IdentityProvider.token=", "--LabApp.news_url=None",
+        "--LabApp.check_for_updates_class=jupyterlab.NeverCheckForUpdate",
+        "--LabApp.extension_manager=readonly", "--LabApp.expose_app_in_browser=True", f"--notebook-dir={work}",
+    ]  # fmt: skip
+    log = open(base / "lab.log", "w")
+    server = subprocess.Popen(cmd, env=env, stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
+    try:
+        deadline = time.time() + 60
+        while time.time() < deadline:
+            with contextlib.suppress(OSError), socket.create_connection(("127.0.0.1", port), timeout=1):
+                break
+            time.sleep(0.3)
+        else:
+            pytest.fail(f"JupyterLab did not start: {(base / 'lab.log').read_text()[-2000:]}")
+        yield f"http://127.0.0.1:{port}", base
+    finally:
+        os.killpg(server.pid, signal.SIGTERM)
+        server.wait(timeout=30)
+        log.close()
+
+
+@pytest.fixture(scope="module")
+def browser(lab):
+    from playwright.sync_api import sync_playwright
+
+    _, base = lab
+    with sync_playwright() as p:
+        ctx = p.chromium.launch_persistent_context(
+            str(base / "chromium"), executable_path=str(CHROMIUM), headless=True, args=ARGS,
+            viewport={"width": 1400, "height": 1000},
+        )  # fmt: skip
+        ctx.set_default_timeout(120_000)
+        yield ctx
+        ctx.close()
+
+
+def open_and_run(browser, url: str, name: str):
+    """Open notebook ``name``, wait for its kernel, run every cell, wait until they are done."""
+    SHOTS.mkdir(exist_ok=True)
+    page = browser.new_page()
+    page.goto(f"{url}/lab/tree/{name}?reset")
+    page.wait_for_selector(".jp-Notebook .jp-Cell")
+    status = """() => {
+        const w = window.jupyterapp && window.jupyterapp.shell.currentWidget;
+        const k = w && w.sessionContext && w.sessionContext.session && w.sessionContext.session.kernel;
+        return k ? k.status : 'none';
+    }"""
+    done = """() => {
+        const w = window.jupyterapp.shell.currentWidget;
+        return w.content.widgets.every(c => c.model.type !== 'code' || c.model.executionCount !== null);
+    }"""
+    page.wait_for_function(f"({status})() === 'idle'")
+    page.evaluate("window.jupyterapp.commands.execute('notebook:run-all-cells')")
+    try:
+        page.wait_for_function(f"({done})() && ({status})() === 'idle'", timeout=600_000, polling=500)
+    except Exception:
+        page.screenshot(path=str(SHOTS / f"failed_{name}.png"))
+        raise
+    errors = page.locator(".jp-OutputArea-output[data-mime-type='application/vnd.jupyter.stderr']")
+    tracebacks = [t for t in errors.all_inner_texts() if "Traceback" in t or "Error" in t]
+    assert not tracebacks, tracebacks[:1]
+    return page
+
+
+def panel_of(page, label: str):
+    """The panel (the outermost widget box) whose controls include ``label``."""
+    box = page.locator(".jp-OutputArea-output .widget-vbox", has=page.get_by_text(label, exact=False)).first
+    box.scroll_into_view_if_needed()
+    box.wait_for()
+    return box
+
+
+def message(panel) -> str:
+    return panel.locator(".widget-html-content").last.inner_text().strip()
+
+
+def image(panel) -> str:
+    return panel.locator(".widget-output img").last.get_attribute("src") or ""
+
+
+def wait_for_message(page, panel, expected: str, timeout: float = 60.0) -> None:
+    deadline = time.time() + timeout
+    while time.time() < deadline:
+        if message(panel) == expected:
+            return
+        page.wait_for_timeout(250)
+    assert message(panel) == expected
+
+
+def slider(panel, description: str):
+    """The slider of ``panel`` whose label is exactly ``description``."""
+    label = panel.page.locator("label.widget-label", has_text=re.compile(f"^{re.escape(description)}$"))
+    return panel.locator(".widget-slider", has=label).first
+
+
+def type_into_readout(panel, description: str, value: str) -> None:
+    """Type ``value`` into the readout of the slider labelled ``description``, then Enter."""
+    readout = slider(panel, description).locator(".widget-readout")
+    readout.click()
+    readout.press("Control+a")
+    readout.type(value)
+    readout.press("Enter")
+
+
+def test_figure2_panel_follows_alpha_and_grid(lab, browser):
+    url, _ = lab
+    SHOTS.mkdir(exist_ok=True)
+    pipe = Pipeline(load_shipped())
+    expect = {cfg: report.actions_line(pipe.run(cfg)) for cfg in
+              (Config(), Config(alpha=0.02), Config(alpha=0.02, grid=8))}  # fmt: skip
+    assert len(set(expect.values())) == 3, "the library must give three different answers"
+    page = open_and_run(browser, url, "07_discrete_actions.ipynb")
+    panel = panel_of(page, "grid G")
+    wait_for_message(page, panel, expect[Config()])
+    first = image(panel)
+    assert first.startswith("data:image/png")
+    panel.screenshot(path=str(SHOTS / "figure2_panel.png"))
+
+    # alpha: a selection slider; its handle moves one option per arrow key (0.01 -> 0.02)
+    handle = slider(panel, "alpha").locator(".noUi-handle")
+    handle.focus()
+    handle.press("ArrowRight")
+    wait_for_message(page, panel, expect[Config(alpha=0.02)])
+    second = image(panel)
+    assert second != first
+
+    type_into_readout(panel, "grid G (G x G cells)", "8")
+    wait_for_message(page, panel, expect[Config(alpha=0.02, grid=8)])
+    assert image(panel) not in (first, second)
+    panel.screenshot(path=str(SHOTS / "figure2_panel_grid8.png"))
+    page.close()
+
+
+def test_robot_panel_follows_the_wheel_speeds(lab, browser):
+    url, _ = lab
+
+    def expected(r: float, l: float) -> str:  # noqa: E741
+        _, samples, _ = widgets.robot_run(r, l)
+        return (f"measured over the run: translational {samples[:, 3].mean():.0f} mm/s, "
+                f"rotational {samples[:, 4].mean():.1f} deg/s")  # fmt: skip
+
+    page = open_and_run(browser, url, "01_the_robot.ipynb")
+    panel = panel_of(page, "right wheel r")
+    wait_for_message(page, panel, expected(150.0, 50.0))
+    first = image(panel)
+    type_into_readout(panel, "right wheel r (mm/s)", "-100")
+    wait_for_message(page, panel, expected(-100.0, 50.0))
+    second = image(panel)
+    assert second != first
+    type_into_readout(panel, "left wheel l (mm/s)", "100")
+    wait_for_message(page, panel, expected(-100.0, 100.0))
+    assert image(panel) not in (first, second)
+    panel.screenshot(path=str(SHOTS / "robot_panel.png"))
+    page.close()
+
+
+def test_dtw_panel_follows_the_band(lab, browser):
+    url, _ = lab
+    es = load_shipped()
+    local = widgets.dtw_panel(es, experience=10, other=17)  # the same panel, in this process
+
+    def expected(**values) -> str:
+        local.set_values(**values)
+        return re.sub("<[^>]+>", "", local.message.value)
+
+    full, band5 = expected(band=None), expected(band=5)
+    assert full != band5
+    page = open_and_run(browser, url, "03_dynamic_time_warping.ipynb")
+    panel = panel_of(page, "DTW band")
+    wait_for_message(page, panel, full)
+    first = image(panel)
+    panel.locator("select").select_option(label="5")
+    wait_for_message(page, panel, band5)
+    assert image(panel) != first
+    panel.screenshot(path=str(SHOTS / "dtw_panel.png"))
+    page.close()
