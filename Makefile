@@ -18,6 +18,7 @@ reproduce: $(STAMP)
 
 test: $(STAMP)
 	$(PY) -m ruff check discrete_actions tests benchmarks tools notebooks
+	$(PY) -m discrete_actions doctor  # also compiles the DTW engine once, before any kernel needs it
 	$(PY) -m pytest tests --nbval notebooks --nbval-sanitize-with notebooks/sanitize.cfg --nbval-cell-timeout=900
 
 lint: $(STAMP)

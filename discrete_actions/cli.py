@@ -69,6 +69,13 @@ def build_parser() -> argparse.ArgumentParser:
     summ = sub.add_parser("summary", help="describe a recorded experience set")
     summ.add_argument("--data", default=None, help="an experience set .npz (default: the shipped one)")
 
+    pl = sub.add_parser("plan", help="plan with the learned actions in the simulator, against baselines")
+    pl.add_argument("--data", default=None, help="an experience set .npz (default: the shipped one)")
+    pl.add_argument("--trials", type=int, default=50, help="start and goal pairs (default 50)")
+    pl.add_argument("--seed", type=_nonneg_int, default=0, help="seed of the starts and goals (default 0)")
+    pl.add_argument("--time-limit", type=float, default=60.0, help="robot seconds per trial (default 60)")
+    pl.add_argument("--out", required=True, help="output directory: plan.json, models.json, plan.png")
+
     course = sub.add_parser("course", help="copy the notebooks to a folder, for a class")
     course.add_argument("dir", metavar="DIR", help="folder to write the notebooks to (created if needed)")
     course.add_argument("--student", action="store_true", help="leave out the solution cells")
@@ -89,6 +96,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             return _reproduce(args)
         if args.command == "summary":
             return _summary(args)
+        if args.command == "plan":
+            return _plan(args)
         if args.command == "course":
             return _course(args)
         if args.command == "doctor":
@@ -125,6 +134,52 @@ def _summary(args: argparse.Namespace) -> int:
     from .summary import describe
 
     print(describe(_data(args.data)))
+    return 0
+
+
+def _plan(args: argparse.Namespace) -> int:
+    import json
+    from pathlib import Path
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from . import planning, plots
+    from .checks import check_float, check_int
+    from .files import write_text
+    from .pipeline import Pipeline
+    from .report import save_figure
+
+    trials = check_int("--trials", args.trials, 1, 10_000)
+    limit = check_float("--time-limit", args.time_limit, 1.0, 3600.0)
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise DiscreteActionsError(f"--out {args.out!r} exists and is not a directory")
+    t0 = time.perf_counter()
+    pipe = Pipeline(_data(args.data))
+    learned = planning.learned_models(pipe)
+    sets = {"learned": learned, "random": [], "handcoded": planning.handcoded_models()}
+    tasks = planning.tasks(trials, args.seed)
+    results = planning.evaluate(sets, tasks, time_limit=limit)
+    table = planning.summary(results)
+    out.mkdir(parents=True, exist_ok=True)
+    doc = {"trials": trials, "seed": args.seed, "time_limit": limit, "goal_radius": 0.3, "step": 1.0,
+           "data": args.data or "shipped", "results": table}  # fmt: skip
+    write_text(out / "plan.json", json.dumps(doc, indent=2) + "\n")
+    write_text(out / "models.json", planning.models_to_json(learned))
+    fig = plots.planned_paths(tasks, results)
+    save_figure(fig, out / "plan.png")
+    plt.close(fig)
+    print("learned action models:")
+    for m in learned:
+        print(f"  {m}")
+    print(f"\n{'action set':10s} {'success':>8s} {'mean time to goal':>18s}")
+    for name, row in table.items():
+        mean = "-" if row["mean_time_to_goal"] is None else f"{row['mean_time_to_goal']:.1f} s"
+        print(f"{name:10s} {row['success_rate']:8.0%} {mean:>18s}")
+    print(f"\n{trials} trials in {time.perf_counter() - t0:.1f} s; wrote {out}/plan.json, models.json, plan.png")
     return 0
 
 

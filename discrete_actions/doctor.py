@@ -14,7 +14,6 @@ import os
 import platform
 import sys
 import tempfile
-import time
 from dataclasses import dataclass
 from importlib import metadata
 from pathlib import Path
@@ -110,9 +109,8 @@ def numba_cache() -> Check:
     """Where numba keeps the compiled DTW engine, whether it is warm, and whether it is writable."""
     from . import dtw
 
-    t0 = time.perf_counter()
-    x = dtw.cdist([[[0.0], [1.0]]], [[[0.0], [2.0]]])  # compiles, or loads from the cache
-    seconds = time.perf_counter() - t0
+    seconds = dtw.warm_up()  # compiles every kernel, or loads it from the cache
+    x = dtw.cdist([[[0.0], [1.0]]], [[[0.0], [2.0]]])
     if abs(float(x[0, 0]) - 1.0) > 1e-12:
         return Check("numba cache", False, f"the DTW engine computed {x[0, 0]} for a distance of 1")
     cache = getattr(dtw._cdist, "_cache", None)

@@ -491,3 +491,21 @@ def kmeans(
         if init is not None:
             raise DiscreteActionsError("k-means left a cluster empty from the given initial centroids")
     raise DiscreteActionsError(f"k-means left a cluster empty in 10 attempts: k = {k} is too many for these data")
+
+
+def warm_up() -> float:
+    """Compile (or load from numba's cache) every kernel of the engine, full DTW and banded, on
+    tiny inputs; returns the seconds it took. Run once after an install (``doctor`` does), so
+    that no notebook kernel has to compile."""
+    import time
+
+    t0 = time.perf_counter()
+    rng = np.random.default_rng(0)
+    X = rng.normal(size=(6, 8, 2))
+    for band in (None, 2):
+        cdist(X, X[:2], band)
+        nearest(X, X[:2], band)
+        dba(X, X[0], band, max_iter=2)
+        kmeans(X, 2, band, max_iter=2)
+        path(X[0], X[1], band)
+    return time.perf_counter() - t0

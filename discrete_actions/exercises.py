@@ -244,3 +244,14 @@ def still_centroid(result, centroid: object) -> Feedback:
     if not 0 <= v < len(phys):
         return Feedback(False, f"The centroids are numbered 0 to {len(phys) - 1}.")
     return Feedback(False, f"C{v:g} moves: look at its translational and rotational rows.")
+
+
+# -- 09 planning --------------------------------------------------------------------------------
+def quarter_turn(models, name: str, seconds: object) -> Feedback:
+    """Exercise 9.1: how long action ``name`` of ``models`` takes to turn the robot 90 degrees."""
+    by_name = {m.name: m for m in models}
+    if name not in by_name:
+        raise ValueError(f"name must be one of {sorted(by_name)}, got {name!r}")
+    w = by_name[name].effect[1]
+    return _close(seconds, 90.0 / abs(w), f"the time for a quarter turn with {name} (s)", rel=0.02,
+                  hint="The model's effect gives its turning rate in degrees per second.")  # fmt: skip

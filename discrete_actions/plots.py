@@ -268,3 +268,28 @@ def pipeline_diagram() -> plt.Figure:
     ax.axis("off")
     ax.set_title("The method, step by step (the wheels parameters enter only at the last step)")
     return fig
+
+
+def planned_paths(tasks, results: dict, n: int = 4) -> plt.Figure:
+    """The first ``n`` tasks: the pen, the goal disc and each action set's path (plan notebook,
+    ``plan`` command). A path ends with a square where its trial ended."""
+    n = min(n, len(tasks))
+    fig, axes = plt.subplots(1, n, figsize=(3.6 * n, 3.9), dpi=80, squeeze=False)
+    colours = {"learned": "#0072B2", "handcoded": "#009E73", "random": "#D55E00"}
+    for k, ax in enumerate(axes[0]):
+        task = tasks[k]
+        sim = Simulator(seed=task.seed)
+        draw_pen(ax, sim, robot=False)
+        ax.add_patch(Circle(task.goal, 0.3, facecolor="#F0E442", edgecolor="black", alpha=0.8, zorder=1))
+        ax.plot(*task.start[:2], "o", color="black", ms=6, zorder=4)
+        for name, trials in results.items():
+            t = trials[k]
+            ax.plot(t.path[:, 0], t.path[:, 1], color=colours.get(name, "#777777"), lw=1.6, zorder=3,
+                    label=f"{name}: {'reached' if t.success else 'missed'} ({t.time:.0f} s)")  # fmt: skip
+            ax.plot(*t.path[-1, :2], "s", color=colours.get(name, "#777777"), ms=5, zorder=4)
+        ax.legend(fontsize=6.5, loc="upper left", framealpha=0.9)
+        ax.set_title(f"task {k}: start (black dot) to goal (yellow)", fontsize=9)
+        if k:
+            ax.set_ylabel("")
+    fig.tight_layout()
+    return fig

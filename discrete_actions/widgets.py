@@ -457,3 +457,31 @@ def null_panel(
         )
 
     return MethodPanel(pipe, ("alpha",), view, settings_path)
+
+
+def plan_panel(action_sets: dict, task, time_limit: float = 60.0) -> Panel:
+    """Notebook 09. Pick the goal and the action set; the robot plans, drives and replans in
+    the pen of ``task`` (a ``planning.Task``) from its start pose."""
+    from . import planning
+
+    lo, hi = 0.7, 4.3  # goal centres the robot can reach in the default pen
+    names = [n for n in planning.ACTION_SETS if n in action_sets]
+    if not names:
+        raise DiscreteActionsError(f"action_sets must name some of {planning.ACTION_SETS}, got {sorted(action_sets)}")
+    controls = {
+        "action_set": _toggle("actions", names[0], names),
+        "x": slider("goal x (m)", round(task.goal[0], 1), lo, hi, 0.1),
+        "y": slider("goal y (m)", round(task.goal[1], 1), lo, hi, 0.1),
+    }
+
+    def draw(v: dict) -> str:
+        goal = (v["x"], v["y"])
+        sim = Simulator(seed=task.seed)
+        sim.place(*task.start)
+        trial = planning.run_trial(sim, v["action_set"], action_sets[v["action_set"]], goal, time_limit=time_limit)
+        moved = planning.Task(task.seed, task.start, goal)
+        _show(plots.planned_paths([moved], {v["action_set"]: [trial]}, n=1))
+        outcome = f"reached the goal in {trial.time:.1f} s" if trial.success else f"missed it within {time_limit:g} s"
+        return f"{v['action_set']} actions: {outcome} ({trial.replans} plans made)"
+
+    return Panel(controls, draw)

@@ -102,3 +102,12 @@ def test_familywise_error():
 
 def test_parameters_enter():
     verdicts(exercises.parameters_enter, 7, [4, 5, 6, 8])
+
+
+def test_quarter_turn():
+    from discrete_actions.planning import ActionModel
+
+    models = [ActionModel("spin", (100, -100), (0.0, 36.0), (0, 0)), ActionModel("go", (100, 100), (100, 0), (0, 0))]
+    verdicts(lambda a: exercises.quarter_turn(models, "spin", a), 2.5, [5.0, 1.25, 90 * 36])
+    with pytest.raises(ValueError, match="name must be one of"):
+        exercises.quarter_turn(models, "fly", 1.0)

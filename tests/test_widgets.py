@@ -163,3 +163,15 @@ def test_settings_round_trip_and_errors(tmp_path):
         settings.save(cfg, tmp_path / "no" / "s.json")
     cfg2, why = settings.load_or_default(tmp_path / "missing.json")
     assert cfg2 == Config() and why == ""
+
+
+def test_plan_panel_drives_to_the_chosen_goal():
+    from discrete_actions import planning
+
+    task = planning.tasks(1, seed=3)[0]
+    panel = widgets.plan_panel({"handcoded": planning.handcoded_models(), "random": []}, task, time_limit=30)
+    assert "#B00020" not in panel.message.value and "random actions" in panel.message.value
+    panel.set_values(action_set="handcoded", x=2.5, y=2.5)
+    assert "handcoded actions" in panel.message.value and "plans made" in panel.message.value
+    panel.set_values(action_set="random")
+    assert "random actions" in panel.message.value

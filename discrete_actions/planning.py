@@ -1,0 +1,352 @@
+"""Beyond the paper: plan with the learned actions (the claim of its abstract, tested).
+
+The paper says its discovered regions "can be used by the robot as primitives for planning"
+but never shows it. Here every significant action becomes a small declarative **model**:
+
+- a representative ``command``: the centre of the action's significant cell where the outcome
+  was most likely (highest n_c / N_c);
+- its ``effect``: forward speed (mm/s) and turning rate (deg/s), measured from the robot's own
+  sensors over the windows labelled with the action's outcome in its distinctive experiences
+  whose command lies in the action's cells, with the ``spread`` (standard deviation) across
+  those experiences.
+
+A planner (A* over sequences of actions, each held for ``step`` seconds, predicted with the
+unicycle model) takes the robot to a goal disc, runs the plan in the simulator, and replans
+when the robot ends a step far from where the model said (a collision, a stall). It knows the
+pen's walls but not the objects in it: where a step stalls, it marks a bump just ahead of the
+robot and plans around it from then on. It localises with the simulator's pose (a real robot
+would need a localisation system: dead reckoning drifts, notebook 01).
+
+The comparisons: ``handcoded`` actions (forward, back, turn left, turn right) whose effects
+come from the kinematics, planned the same way; and ``random`` wheel commands, the robot with
+no actions at all.
+"""
+
+from __future__ import annotations
+
+import heapq
+import json
+import math
+from dataclasses import asdict, dataclass, field, replace
+
+import numpy as np
+
+from . import lsequences as lseq
+from .checks import DiscreteActionsError, check_choice, check_float, check_int
+from .pipeline import Config, Pipeline, Result
+from .robot import DT, RobotSpec, Simulator
+
+ACTION_SETS = ("learned", "random", "handcoded")
+HANDCODED = (("forward", 150.0, 150.0), ("back", -100.0, -100.0), ("turn left", 100.0, -100.0),
+             ("turn right", -100.0, 100.0))  # fmt: skip
+
+
+@dataclass(frozen=True)
+class ActionModel:
+    """One discrete action as a planner sees it. ``effect`` and ``spread`` are (forward speed
+    in mm/s, turning rate in deg/s); ``evidence`` counts the experiences they come from."""
+
+    name: str
+    command: tuple[float, float]
+    effect: tuple[float, float]
+    spread: tuple[float, float]
+    centroid: int = -1
+    evidence: int = 0
+
+    def __str__(self) -> str:
+        return (
+            f"{self.name:22s} command (r, l) = ({self.command[0]:5.0f}, {self.command[1]:5.0f}) mm/s -> "
+            f"v = {self.effect[0]:6.1f} +- {self.spread[0]:4.1f} mm/s, w = {self.effect[1]:6.1f} +- "
+            f"{self.spread[1]:4.1f} deg/s  (from {self.evidence} runs)"
+        )
+
+
+def models_from_result(result: Result, pipe: Pipeline) -> list[ActionModel]:
+    """An ``ActionModel`` for every action of ``result`` (see the module docstring)."""
+    es, cfg = pipe.es, result.config
+    labels, owner, _ = pipe.tokens(cfg)
+    starts = np.concatenate(lseq.tiling_starts(es, cfg.L, cfg.stride))
+    names = [a.label for a in result.actions]
+    models = []
+    for a in result.actions:
+        test = result.tests[a.centroid]
+        cells = [result.grid.cell_of(np.array([[sum(c.r) / 2, sum(c.l) / 2]]))[0] for c in a.cells]
+        best = max(cells, key=lambda c: test.rate[c])  # max() keeps the first (most significant) of ties
+        command = result.grid.centre(best)
+        cell_of = result.grid.cell_of(es.params[result.wheels])
+        chosen = result.distinctive.selected[result.wheels, a.centroid] & np.isin(cell_of, cells)
+        per_run = []
+        for e in result.wheels[chosen]:
+            mine = (owner == e) & (labels == a.centroid)
+            rows = (starts[mine][:, None] + np.arange(cfg.L)).ravel()
+            per_run.append(es.samples[rows][:, 3:5].mean(axis=0))
+        per_run = np.array(per_run)
+        name = a.label if names.count(a.label) == 1 else f"{a.label} (C{a.centroid})"
+        models.append(
+            ActionModel(
+                name=name,
+                command=(float(command[0]), float(command[1])),
+                effect=(float(per_run[:, 0].mean()), float(per_run[:, 1].mean())),
+                spread=(float(per_run[:, 0].std()), float(per_run[:, 1].std())),
+                centroid=a.centroid,
+                evidence=len(per_run),
+            )
+        )
+    return models
+
+
+def handcoded_models(wheelbase: float = RobotSpec().wheelbase) -> list[ActionModel]:
+    """Forward, back, turn left, turn right, with the effects the kinematics give."""
+    out = []
+    for name, r, l in HANDCODED:  # noqa: E741
+        v, w = (r + l) / 2, math.degrees((r - l) / 1000.0 / wheelbase)
+        out.append(ActionModel(name, (r, l), (v, w), (0.0, 0.0)))
+    return out
+
+
+def models_to_json(models: list[ActionModel]) -> str:
+    """The models as JSON (speeds in mm/s and deg/s, to 0.01)."""
+
+    def rounded(x):
+        return [round(v, 2) for v in x] if isinstance(x, tuple) else x
+
+    return json.dumps([{k: rounded(v) for k, v in asdict(m).items()} for m in models], indent=1) + "\n"
+
+
+# -- prediction and search ----------------------------------------------------------------------
+def predict(pose: tuple[float, float, float], model: ActionModel, seconds: float) -> tuple[float, float, float]:
+    """Where the unicycle model puts the robot after ``seconds`` of ``model``'s effect."""
+    x, y, th = pose
+    v = model.effect[0] / 1000.0
+    w = math.radians(model.effect[1])
+    if abs(w) < 1e-9:
+        return x + v * seconds * math.cos(th), y + v * seconds * math.sin(th), th
+    th2 = th + w * seconds
+    return x + v / w * (math.sin(th2) - math.sin(th)), y - v / w * (math.cos(th2) - math.cos(th)), th2
+
+
+@dataclass(frozen=True)
+class World:
+    """What the planner knows: the pen's size, how close to a wall the robot's centre may go,
+    and the places where the robot has bumped into something (learned while driving)."""
+
+    size: float = 5.0
+    margin: float = 0.33  # about the robot's half diagonal
+    bumps: tuple[tuple[float, float], ...] = ()
+    bump_radius: float = 0.35  # how close to a bump the robot's centre may go
+
+    def inside(self, x: float, y: float) -> bool:
+        if not (self.margin <= x <= self.size - self.margin and self.margin <= y <= self.size - self.margin):
+            return False
+        return all(math.hypot(x - bx, y - by) > self.bump_radius for bx, by in self.bumps)
+
+    def with_bump(self, x: float, y: float) -> World:
+        return replace(self, bumps=(*self.bumps, (x, y)))
+
+
+def _key(pose, cell: float = 0.05, angle: float = math.radians(10)) -> tuple[int, int, int]:
+    return (round(pose[0] / cell), round(pose[1] / cell), round(pose[2] / angle) % round(2 * math.pi / angle))
+
+
+def plan(
+    models: list[ActionModel],
+    start: tuple[float, float, float],
+    goal: tuple[float, float],
+    radius: float,
+    world: World,
+    step: float = 1.0,
+    max_expansions: int = 20_000,
+) -> list[int] | None:
+    """A* over sequences of actions held ``step`` s each: the fastest predicted way into the goal
+    disc that keeps clear of the walls and of the world's bumps, as action indices, or None."""
+    speeds = [abs(m.effect[0]) / 1000.0 for m in models]
+    vmax = max(speeds, default=0.0)
+    if vmax <= 0:
+        return None
+    gx, gy = goal
+
+    def h(p) -> float:
+        return max(0.0, math.hypot(p[0] - gx, p[1] - gy) - radius) / vmax
+
+    if h(start) == 0:
+        return []
+    frontier = [(h(start), 0, 0.0, start, ())]
+    seen = {_key(start)}
+    tick = 0
+    while frontier and tick < max_expansions:
+        _, _, g, pose, path = heapq.heappop(frontier)
+        for i, m in enumerate(models):
+            mid = predict(pose, m, step / 2)
+            nxt = predict(pose, m, step)
+            if not (world.inside(*mid[:2]) and world.inside(*nxt[:2])):
+                continue
+            if h(mid) == 0 or h(nxt) == 0:
+                return [*path, i]
+            k = _key(nxt)
+            if k in seen:
+                continue
+            seen.add(k)
+            tick += 1
+            heapq.heappush(frontier, (g + step + h(nxt), tick, g + step, nxt, (*path, i)))
+    return None
+
+
+# -- trials in the simulator ----------------------------------------------------------------------
+@dataclass(frozen=True)
+class Trial:
+    """One start pose and goal: what happened."""
+
+    success: bool
+    time: float  # s of robot time until the goal was reached (or the limit)
+    replans: int
+    path: np.ndarray = field(repr=False)  # (n, 3) true poses, every 10 ms
+
+
+def _drive(sim: Simulator, r: float, l: float, seconds: float, goal, radius, poses) -> bool:  # noqa: E741
+    """Hold (r, l) for ``seconds``; True as soon as the robot's centre is inside the goal disc."""
+    for _ in range(int(round(seconds / DT))):
+        sim.step(r, l)
+        x, y, th = sim.pose
+        poses.append((x, y, th))
+        if math.hypot(x - goal[0], y - goal[1]) <= radius:
+            return True
+    return False
+
+
+def run_trial(
+    sim: Simulator,
+    action_set: str,
+    models: list[ActionModel],
+    goal: tuple[float, float],
+    radius: float = 0.3,
+    step: float = 1.0,
+    time_limit: float = 60.0,
+    seed: int = 0,
+) -> Trial:
+    """Drive ``sim`` from where it stands to the goal disc with ``action_set``."""
+    action_set = check_choice("action_set", action_set, ACTION_SETS)
+    world = World(sim.pen.size)
+    check_goal(goal, radius, world)
+    if action_set != "random" and not models:
+        raise DiscreteActionsError(f"the {action_set} action set is empty: no actions to plan with")
+    rng = np.random.default_rng(seed)
+    poses = [tuple(sim.pose)]
+    t, replans, queue = 0.0, 0, []
+    half = sim.robot.length / 2
+    while t < time_limit - 1e-9:
+        pose = tuple(sim.pose)
+        if action_set == "random":
+            r, l = rng.uniform(-100, 200, 2)  # noqa: E741
+            if _drive(sim, r, l, step, goal, radius, poses):
+                return Trial(True, len(poses) * DT, 0, np.array(poses))
+            t += step
+            continue
+        if not queue:
+            queue = plan(models, pose, goal, radius, world, step) or []
+            replans += 1
+            if not queue:  # no way found: take the greedy step and try again from there
+                queue = [min(range(len(models)), key=lambda i: math.dist(predict(pose, models[i], step)[:2], goal))]
+        i = queue.pop(0)
+        m = models[i]
+        if _drive(sim, *m.command, step, goal, radius, poses):
+            return Trial(True, len(poses) * DT, replans, np.array(poses))
+        t += step
+        expected = predict(pose, m, step)
+        actual = tuple(sim.pose)
+        off = math.dist(expected[:2], actual[:2])
+        turn = abs((expected[2] - actual[2] + math.pi) % (2 * math.pi) - math.pi)
+        if off > 0.15 or turn > math.radians(25):  # the outcome differed from the model: replan
+            moved = math.dist(pose[:2], actual[:2])
+            if moved < 0.5 * math.dist(pose[:2], expected[:2]) and abs(m.effect[0]) > 20:
+                # Stalled: something is in the way, just ahead of (or behind) the robot.
+                ahead = math.copysign(half + 0.15, m.effect[0])
+                x, y, th = actual
+                world = world.with_bump(x + ahead * math.cos(th), y + ahead * math.sin(th))
+            queue = []
+    return Trial(False, time_limit, replans, np.array(poses))
+
+
+def check_goal(goal: tuple[float, float], radius: float, world: World) -> None:
+    """A goal disc the robot's centre can reach: inside the pen, clear of the walls."""
+    lo, hi = world.margin, world.size - world.margin
+    x, y = (check_float(f"goal {c}", v) for c, v in zip("xy", goal))
+    if not (lo <= x <= hi and lo <= y <= hi):
+        raise DiscreteActionsError(
+            f"goal ({x:g}, {y:g}) is out of reach: the robot's centre stays in [{lo:g}, {hi:g}] m on both axes"
+        )
+
+
+@dataclass(frozen=True)
+class Task:
+    """A start pose in pen ``seed`` and a goal centre, both in free space."""
+
+    seed: int
+    start: tuple[float, float, float]
+    goal: tuple[float, float]
+
+
+def tasks(n: int, seed: int = 0, radius: float = 0.3, min_distance: float = 1.5) -> list[Task]:
+    """``n`` tasks: each its own pen layout, a free start pose and a goal at least
+    ``min_distance`` m away whose disc touches no object (the same for every action set)."""
+    n = check_int("trials", n, 1, 10_000)
+    rng = np.random.default_rng(seed)
+    out = []
+    for k in range(n):
+        sim = Simulator(seed=int(rng.integers(0, 2**31)))
+        start = sim.free_pose(rng)
+        margin = World(sim.pen.size).margin + radius
+        for _ in range(1000):
+            g = rng.uniform(margin, sim.pen.size - margin, 2)
+            if math.dist(g, start[:2]) < min_distance:
+                continue
+            if all(math.dist(g, b.position) > radius + 0.35 for b in sim.objects):
+                break
+        else:  # pragma: no cover -- the default pen always has room
+            raise DiscreteActionsError(f"trial {k}: found no free goal")
+        out.append(Task(sim.seed, start, (float(g[0]), float(g[1]))))
+    return out
+
+
+def evaluate(
+    action_sets: dict[str, list[ActionModel]],
+    trials: list[Task],
+    radius: float = 0.3,
+    step: float = 1.0,
+    time_limit: float = 60.0,
+) -> dict[str, list[Trial]]:
+    """Every action set on every task; ``random`` ignores its (empty) models."""
+    radius = check_float("radius", radius, 0.05, 2.0)
+    out = {}
+    for name, models in action_sets.items():
+        check_choice("action set", name, ACTION_SETS)
+        if name != "random" and not models:
+            raise DiscreteActionsError(f"the {name} action set is empty: no actions to plan with")
+        results = []
+        for k, task in enumerate(trials):
+            sim = Simulator(seed=task.seed)
+            sim.place(*task.start)
+            results.append(run_trial(sim, name, models, task.goal, radius, step, time_limit, seed=k))
+        out[name] = results
+    return out
+
+
+def summary(results: dict[str, list[Trial]]) -> dict[str, dict]:
+    """``success_rate`` and ``mean_time_to_goal`` (s, over the successes; None if none) per set."""
+    out = {}
+    for name, trials in results.items():
+        ok = [t for t in trials if t.success]
+        out[name] = {
+            "success_rate": len(ok) / len(trials),
+            "mean_time_to_goal": float(np.mean([t.time for t in ok])) if ok else None,
+            "trials": len(trials),
+            "mean_replans": float(np.mean([t.replans for t in trials])),
+        }
+    return out
+
+
+def learned_models(pipe: Pipeline, cfg: Config | None = None) -> list[ActionModel]:
+    """The models of the actions the method finds at ``cfg``; a clear error if there are none."""
+    result = pipe.run(cfg or Config())
+    if not result.actions:
+        raise DiscreteActionsError("the method found no significant action at these settings: nothing to plan with")
+    return models_from_result(result, pipe)
