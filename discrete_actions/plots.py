@@ -160,14 +160,20 @@ def experience(es, i: int) -> plt.Figure:
     ax.legend(fontsize=7, loc="upper left")
     params = "" if e["controller"] != "wheels" else f"(r={e['params'][0]:.0f}, l={e['params'][1]:.0f})"
     ax.set_title(f"experience {i}: {e['controller']}{params}", fontsize=10)
-    t = np.arange(len(samples)) * es.dt
-    for k, (title, cols, names, rect) in enumerate(
-        [
-            ("wheel speeds (mm/s)", (1, 2), ("right", "left"), (0.42, 0.57, 0.55, 0.33)),
-            ("translational (mm/s) and rotational (deg/s) velocity", (3, 4), ("translational", "rotational"),
-             (0.42, 0.12, 0.55, 0.33)),
-        ]
-    ):  # fmt: skip
+    velocity_panels(fig, samples, es.dt)
+    return fig
+
+
+def velocity_panels(fig: plt.Figure, samples: np.ndarray, dt: float = DT) -> None:
+    """The right half of a run picture: wheel speeds above, translational and rotational
+    velocity below, against time (notebook 01's panel, notebook 02's experiences)."""
+    t = np.arange(len(samples)) * dt
+    rows = (
+        ("right and left wheel speed (mm/s)", (1, 2), ("right", "left"), (0.42, 0.57, 0.55, 0.33)),
+        ("translational (mm/s) and rotational (deg/s) velocity", (3, 4), ("translational", "rotational"),
+         (0.42, 0.12, 0.55, 0.33)),
+    )  # fmt: skip
+    for k, (title, cols, names, rect) in enumerate(rows):
         a = fig.add_axes(rect)
         for c, n, col in zip(cols, names, ("#0072B2", "#D55E00")):
             a.plot(t, samples[:, c], color=col, lw=1, label=n)
@@ -177,7 +183,6 @@ def experience(es, i: int) -> plt.Figure:
         if k == 0:
             a.tick_params(labelbottom=False)
     a.set_xlabel("time (s)")
-    return fig
 
 
 def dtw_alignment(x: np.ndarray, y: np.ndarray, band: int | None = None, channel: int = 3,

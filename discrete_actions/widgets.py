@@ -306,21 +306,7 @@ def robot_panel(seed: int = 0) -> Panel:
         fig = plt.figure(figsize=(11, 4.2), dpi=80)
         ax = fig.add_axes((0.06, 0.12, 0.28, 0.78))
         plots.trajectories(sim, [pose], [f"r={v['r']:g}, l={v['l']:g}"], ax=ax)
-        t = np.arange(len(samples)) * 0.01
-        for k, (name, rect) in enumerate(
-            [("right and left wheel speed (mm/s)", (0.42, 0.57, 0.55, 0.33)),
-             ("translational (mm/s) and rotational (deg/s) velocity", (0.42, 0.12, 0.55, 0.33))]
-        ):  # fmt: skip
-            a = fig.add_axes(rect)
-            cols, names = ((1, 2), ("right", "left")) if k == 0 else ((3, 4), ("translational", "rotational"))
-            for c, n, colour in zip(cols, names, ("#0072B2", "#D55E00")):
-                a.plot(t, samples[:, c], color=colour, lw=1, label=n)
-            a.axhline(0, color="#cccccc", lw=0.6, zorder=0)
-            a.set_title(name, fontsize=9)
-            a.legend(fontsize=7, loc="upper right")
-            if k == 0:
-                a.tick_params(labelbottom=False)
-        a.set_xlabel("time (s)")
+        plots.velocity_panels(fig, samples)
         _show(fig)
         return (
             f"measured over the run: translational {samples[:, 3].mean():.0f} mm/s, "
@@ -371,7 +357,9 @@ def dtw_panel(es: ExperienceSet, experience: int, other: int, L: int = 50, start
     return Panel(controls, draw)
 
 
-def alphabet_panel(pipe: Pipeline, experience: int = 0, settings_path=settings.DEFAULT_PATH) -> MethodPanel:
+def alphabet_panel(
+    pipe: Pipeline, experience: int = 0, settings_path: str | os.PathLike = settings.DEFAULT_PATH
+) -> MethodPanel:
     """Notebook 04. Choose L and k; see the centroids and one experience written as tokens.
 
     The centroid picture (32 small plots) is redrawn only when the alphabet changes, not when
@@ -393,7 +381,7 @@ def alphabet_panel(pipe: Pipeline, experience: int = 0, settings_path=settings.D
     return panel
 
 
-def outcomes_panel(pipe: Pipeline, settings_path=settings.DEFAULT_PATH) -> MethodPanel:
+def outcomes_panel(pipe: Pipeline, settings_path: str | os.PathLike = settings.DEFAULT_PATH) -> MethodPanel:
     """Notebook 05. Choose the test and alpha; see which outcomes each controller causes."""
 
     def view(panel: MethodPanel, result: Result) -> str:
@@ -407,7 +395,7 @@ def outcomes_panel(pipe: Pipeline, settings_path=settings.DEFAULT_PATH) -> Metho
     return MethodPanel(pipe, ("test", "alpha"), view, settings_path)
 
 
-def figure1_panel(pipe: Pipeline, settings_path=settings.DEFAULT_PATH) -> MethodPanel:
+def figure1_panel(pipe: Pipeline, settings_path: str | os.PathLike = settings.DEFAULT_PATH) -> MethodPanel:
     """Notebook 06. Choose the experience-selection level; see the paper's Figure 1."""
 
     def view(panel: MethodPanel, result: Result) -> str:
@@ -422,7 +410,7 @@ def figure1_panel(pipe: Pipeline, settings_path=settings.DEFAULT_PATH) -> Method
     return MethodPanel(pipe, ("experience_alpha",), view, settings_path)
 
 
-def actions_panel(pipe: Pipeline, settings_path=settings.DEFAULT_PATH) -> MethodPanel:
+def actions_panel(pipe: Pipeline, settings_path: str | os.PathLike = settings.DEFAULT_PATH) -> MethodPanel:
     """Notebook 07. Choose the grid, alpha and the correction; see the paper's Figure 2."""
 
     def view(panel: MethodPanel, result: Result) -> str:
@@ -433,7 +421,10 @@ def actions_panel(pipe: Pipeline, settings_path=settings.DEFAULT_PATH) -> Method
 
 
 def null_panel(
-    pipe: Pipeline, shuffles: int = 20, settings_path=settings.DEFAULT_PATH, pipes: Sequence[Pipeline] | None = None
+    pipe: Pipeline,
+    shuffles: int = 20,
+    settings_path: str | os.PathLike = settings.DEFAULT_PATH,
+    pipes: Sequence[Pipeline] | None = None,
 ) -> MethodPanel:
     """Notebook 08. The wheels parameters shuffled ``shuffles`` times: how many actions appear,
     at each alpha, under each correction, where none can be real? ``pipes`` (from
