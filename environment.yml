@@ -21,7 +21,7 @@ dependencies:
   - ruff>=0.4
   - nbformat>=5.9
   - nbclient>=0.8
-  # ipykernel 7.x can drop a shell reply and hang a notebook run (ipykernel#1554)
+  # a precaution: ipykernel 7.x can drop a shell reply and sit idle (ipykernel#1554)
   - ipykernel>=6.25,<7
   - playwright>=1.40
   - pip:
