@@ -29,16 +29,18 @@ def notebooks() -> list[Path]:
 
 
 def student_edition(nb: nbformat.NotebookNode) -> nbformat.NotebookNode:
-    """``nb`` without its solution cells. Outputs stay (a student sees what a run gives);
-    execution counts are cleared, as the numbering no longer runs through."""
+    """``nb`` without its solution cells. Outputs stay (a student sees what a run gives), and
+    the code cells are renumbered 1, 2, ... as if the edition had been run in order."""
     nb = nbformat.from_dict(nb)
     nb.cells = [c for c in nb.cells if SOLUTION_TAG not in c.get("metadata", {}).get("tags", [])]
+    count = 0
     for c in nb.cells:
         if c.cell_type == "code":
-            c.execution_count = None
+            count += 1
+            c.execution_count = count
             for o in c.outputs:
                 if "execution_count" in o:
-                    o.execution_count = None
+                    o.execution_count = count
     return nb
 
 

@@ -7,21 +7,11 @@ from pathlib import Path
 
 import nbformat
 import pytest
-from nbclient import NotebookClient
 
 from discrete_actions import cli, course
 from discrete_actions.checks import DiscreteActionsError
 
 ROOT = Path(__file__).resolve().parents[1]
-
-
-def texts(nb):
-    """The text outputs of every code cell, by source, leaving out widget cells."""
-    out = {}
-    for c in nb.cells:
-        if c.cell_type == "code" and "nbval-ignore-output" not in c.metadata.get("tags", []):
-            out[c.source] = [o.get("text", "") for o in c.outputs if o.output_type == "stream"]
-    return out
 
 
 def test_student_edition_has_no_solutions_and_keeps_the_rest(tmp_path):
@@ -34,7 +24,8 @@ def test_student_edition_has_no_solutions_and_keeps_the_rest(tmp_path):
         kept = [c for c in original.cells if "solution" not in c.metadata.get("tags", [])]
         assert [c.source for c in copy.cells] == [c.source for c in kept]
         assert len(kept) < len(original.cells)  # every notebook had solutions to strip
-        assert all(c.execution_count is None for c in copy.cells if c.cell_type == "code")
+        code = [c for c in copy.cells if c.cell_type == "code"]
+        assert [c.execution_count for c in code] == list(range(1, len(code) + 1))
 
 
 def test_teacher_edition_is_the_notebooks_and_the_guide(tmp_path):
@@ -58,15 +49,21 @@ def test_course_never_overwrites_by_accident(tmp_path):
 
 
 def test_a_copied_notebook_runs_as_in_the_repository(tmp_path):
-    """The student edition of notebook 06, run in a folder outside the repository, prints what
-    the committed notebook printed."""
+    """The student edition of notebook 06, run under nbval in a folder outside the repository,
+    prints what the committed notebook printed (nbval compares every output it kept).
+
+    nbval, not nbclient: nbclient's own widget handling can block on a cell that builds a
+    panel (nbclient#312; seen here in three of four runs on a fresh clone)."""
     course.copy_course(tmp_path, student=True)
     path = tmp_path / "06_distinctive_experiences.ipynb"
-    nb = nbformat.read(path, as_version=4)
-    NotebookClient(nb, timeout=600, kernel_name="python3", resources={"metadata": {"path": str(tmp_path)}}).execute()
-    committed = texts(nbformat.read(ROOT / "notebooks" / path.name, as_version=4))
-    ran = texts(nb)
-    assert ran and all(ran[src] == committed[src] for src in ran)
+    run = subprocess.run(
+        [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", "--nbval", str(path),
+         "--nbval-sanitize-with", str(ROOT / "notebooks" / "sanitize.cfg"), "--nbval-cell-timeout=600",
+         f"--rootdir={tmp_path}"],
+        cwd=tmp_path, capture_output=True, text=True, timeout=1200,
+    )  # fmt: skip
+    assert run.returncode == 0, run.stdout[-3000:]
+    assert " passed" in run.stdout
 
 
 def test_cli_course_and_doctor(tmp_path, capsys):
