@@ -211,28 +211,27 @@ class MethodPanel(Panel):
         self.settings_path = Path(settings_path)
         self.result: Result | None = None
         self._view = view
-        base, self._note = settings.load_or_default(self.settings_path, start)
-        controls, base = self._controls_for(base)
-        self.base = base
-        controls |= extra_controls or {}
+        base, note = settings.load_or_default(self.settings_path, start)
+        self.base, self._notes = self._fit(base)
+        self._notes = [note, *self._notes] if note else self._notes
+        controls = {f: control(f, getattr(self.base, f)) for f in self.fields} | (extra_controls or {})
         save = widgets.Button(description="save settings", icon="save", tooltip=f"write {self.settings_path}")
         load = widgets.Button(description="load settings", icon="folder-open", tooltip=f"read {self.settings_path}")
         save.on_click(lambda _: self.save())
         load.on_click(lambda _: self.load())
         super().__init__(controls, self._draw_method, extra=[widgets.HBox([save, load])])
 
-    def _controls_for(self, base: Config) -> tuple[dict, Config]:
-        controls = {}
+    def _fit(self, base: Config) -> tuple[Config, list[str]]:
+        """``base`` with every field this panel cannot show replaced by its default, and a note
+        for each."""
+        notes = []
         for f in self.fields:
             value = getattr(base, f)
-            try:
-                controls[f] = control(f, value)
-            except DiscreteActionsError:
+            if not CONTROLS[f][1](value):
                 default = getattr(Config(), f)
-                self._note += f"; {f} = {value!r} is outside this panel's range, so {default!r}"
+                notes.append(f"{f} = {value!r} is outside this panel's range, so {default!r}")
                 base = base.replace(**{f: default})
-                controls[f] = control(f, default)
-        return controls, base
+        return base, notes
 
     @property
     def config(self) -> Config:
@@ -260,8 +259,8 @@ class MethodPanel(Panel):
         result = self.compute(self.config)
         self.result = result
         text = self._view(self, result)
-        if self._note:
-            text, self._note = f"{text} [{self._note}]", ""
+        if self._notes:
+            text, self._notes = f"{text} [{'; '.join(self._notes)}]", []
         return text
 
     def save(self) -> Path:
@@ -280,8 +279,8 @@ class MethodPanel(Panel):
         except DiscreteActionsError as e:
             self.say(str(e), ok=False)
             return
-        self._note = f"loaded {self.settings_path}"
-        _, self.base = self._controls_for(cfg)
+        self.base, notes = self._fit(cfg)
+        self._notes = [f"loaded {self.settings_path}", *notes]
         self.set_values(**{f: getattr(self.base, f) for f in self.fields})
 
 
