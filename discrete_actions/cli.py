@@ -35,6 +35,10 @@ def _band(text: str) -> int | None:
         raise argparse.ArgumentTypeError(f"must be an integer radius or 'none', got {text!r}") from None
 
 
+def _data_argument(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--data", default=None, help="an experience set .npz (default: the shipped one)")
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="python -m discrete_actions",
@@ -50,7 +54,7 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--out", required=True, help="output .npz file (written atomically)")
 
     rep = sub.add_parser("reproduce", help="learn the discrete actions and write the paper's figures")
-    rep.add_argument("--data", default=None, help="an experience set .npz (default: the shipped one)")
+    _data_argument(rep)
     rep.add_argument("--L", type=int, default=50, help="L-sequence length in samples (default 50 = 0.5 s)")
     rep.add_argument("--M", type=int, default=2400, help="L-sequences sampled for clustering (default 2400)")
     rep.add_argument("--k", type=int, default=8, help="number of centroids (default 8)")
@@ -67,10 +71,10 @@ def build_parser() -> argparse.ArgumentParser:
     rep.add_argument("--out", required=True, help="output directory")
 
     summ = sub.add_parser("summary", help="describe a recorded experience set")
-    summ.add_argument("--data", default=None, help="an experience set .npz (default: the shipped one)")
+    _data_argument(summ)
 
     pl = sub.add_parser("plan", help="plan with the learned actions in the simulator, against baselines")
-    pl.add_argument("--data", default=None, help="an experience set .npz (default: the shipped one)")
+    _data_argument(pl)
     pl.add_argument("--trials", type=int, default=50, help="start and goal pairs (default 50)")
     pl.add_argument("--seed", type=_nonneg_int, default=0, help="seed of the starts and goals (default 0)")
     pl.add_argument("--time-limit", type=float, default=60.0, help="robot seconds per trial (default 60)")

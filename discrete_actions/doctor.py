@@ -135,7 +135,8 @@ def shipped_files() -> list[Check]:
     except Exception as e:  # the doctor reports, it does not stop
         out.append(Check("shipped data", False, str(e)))
     try:
-        out.append(Check("notebooks", True, f"{len(notebooks())} in {notebooks()[0].parent}"))
+        found = notebooks()
+        out.append(Check("notebooks", True, f"{len(found)} in {found[0].parent}"))
     except Exception as e:
         out.append(Check("notebooks", False, str(e)))
     return out

@@ -17,6 +17,7 @@ from scipy import stats
 
 from .checks import check_choice, check_int
 from .experiences import ExperienceSet
+from .outcomes import shares
 from .robot import RobotSpec
 
 
@@ -149,9 +150,8 @@ def d_value(counts: np.ndarray, controller: np.ndarray, name: str, centroid: int
     """Exercise 5.1: d = p(C | P) - p(C | not P) from the window counts (n_experiences, k)."""
     counts = np.asarray(counts)
     centroid = check_int("centroid", centroid, 0, counts.shape[1] - 1)
-    mine = np.asarray(controller) == name
-    inside, outside = counts[mine].sum(axis=0), counts[~mine].sum(axis=0)
-    truth = inside[centroid] / inside.sum() - outside[centroid] / outside.sum()
+    inside, outside = shares(counts, controller, name)
+    truth = inside[centroid] - outside[centroid]
     hint = "Shares of windows: C's windows over all windows, inside and outside the controller."
     return _close(d, truth, f"d for C{centroid} and {name}", rel=0.01, abs_=1e-4, hint=hint)
 

@@ -47,11 +47,15 @@ class Scaler:
         return out
 
 
+def _unwrap_deg(heading: np.ndarray) -> np.ndarray:
+    return np.degrees(np.unwrap(np.radians(heading)))
+
+
 def unwrapped(es: ExperienceSet) -> np.ndarray:
     """The samples with the heading column unwrapped (degrees) within each experience."""
     out = es.samples.copy()
     for a, b in zip(es.offsets[:-1], es.offsets[1:]):
-        out[a:b, 0] = np.degrees(np.unwrap(np.radians(es.samples[a:b, 0])))
+        out[a:b, 0] = _unwrap_deg(es.samples[a:b, 0])
     return out
 
 
@@ -133,6 +137,9 @@ def window(es: ExperienceSet, scaler: Scaler, experience: int, start: int = 0) -
     """One scaled window (L, 5) of ``experience`` from sample ``start``, as the clustering sees it."""
     experience = check_int("experience", experience, 0, es.n - 1)
     start = check_int("start", start, 0, int(es.lengths[experience]) - scaler.L)
-    a = int(es.offsets[experience])
-    data = unwrapped(es)
-    return scaler.scale(raw_windows(data, np.array([a + start]), scaler.L))[0]
+    a = int(es.offsets[experience]) + start
+    # Only differences within the window matter once heading is relative to its start, so
+    # unwrapping the window alone gives what unwrapping the whole experience would.
+    piece = es.samples[a : a + scaler.L].copy()
+    piece[:, 0] = _unwrap_deg(piece[:, 0])
+    return scaler.scale(raw_windows(piece, np.array([0]), scaler.L))[0]

@@ -179,8 +179,12 @@ class Pipeline:
         params[w] = params[rng.permutation(w)]
         return self.with_params(params)
 
+    @staticmethod
+    def _key(stage: str, cfg: Config, extra: tuple = ()) -> tuple:
+        return tuple(getattr(cfg, f) for f in STAGES[stage]) + extra
+
     def _cached(self, stage: str, cfg: Config, compute, extra: tuple = ()):
-        key = tuple(getattr(cfg, f) for f in STAGES[stage]) + extra
+        key = self._key(stage, cfg, extra)
         store = self._cache[stage]
         if key in store:
             store.move_to_end(key)
@@ -199,7 +203,7 @@ class Pipeline:
     def is_cached(self, stage: str, cfg: Config, extra: tuple = ()) -> bool:
         """Whether ``stage`` for ``cfg`` is in the cache (a panel uses it to warn of a slow step)."""
         check_choice("stage", stage, tuple(STAGES))
-        return tuple(getattr(cfg, f) for f in STAGES[stage]) + extra in self._cache[stage]
+        return self._key(stage, cfg, extra) in self._cache[stage]
 
     def check(self, cfg: Config) -> Config:
         """Checks that need the data: L fits every experience, k at most M."""

@@ -67,13 +67,13 @@ def models_from_result(result: Result, pipe: Pipeline) -> list[ActionModel]:
     labels, owner, _ = pipe.tokens(cfg)
     starts = np.concatenate(lseq.tiling_starts(es, cfg.L, cfg.stride))
     names = [a.label for a in result.actions]
+    cell_of = result.grid.cell_of(es.params[result.wheels])
     models = []
     for a in result.actions:
         test = result.tests[a.centroid]
         cells = [result.grid.cell_of(np.array([[sum(c.r) / 2, sum(c.l) / 2]]))[0] for c in a.cells]
         best = max(cells, key=lambda c: test.rate[c])  # max() keeps the first (most significant) of ties
         command = result.grid.centre(best)
-        cell_of = result.grid.cell_of(es.params[result.wheels])
         chosen = result.distinctive.selected[result.wheels, a.centroid] & np.isin(cell_of, cells)
         per_run = []
         for e in result.wheels[chosen]:

@@ -241,18 +241,19 @@ class MethodPanel(Panel):
         """Run the method, showing progress when the slow stages are not cached."""
         pipe = self.pipe
         pipe.check(cfg)
-        if not pipe.is_cached("alphabet", cfg):
-            steps = (
-                ("sampling the L-sequences", pipe.sequences),
-                (f"clustering {cfg.M} L-sequences into k = {cfg.k} centroids with DTW k-means", pipe.alphabet),
-                ("writing every experience in the new alphabet", pipe.tokens),
-                ("testing which outcomes each controller causes", pipe.centroid_tests),
-                ("testing the grid of wheels parameters", pipe.run),
-            )
-            for i, (text, stage) in enumerate(steps):
-                self.step(text, i, len(steps))
-                stage(cfg)
-        return pipe.run(cfg)
+        if pipe.is_cached("alphabet", cfg):
+            return pipe.run(cfg)
+        steps = (
+            ("sampling the L-sequences", pipe.sequences),
+            (f"clustering {cfg.M} L-sequences into k = {cfg.k} centroids with DTW k-means", pipe.alphabet),
+            ("writing every experience in the new alphabet", pipe.tokens),
+            ("testing which outcomes each controller causes", pipe.centroid_tests),
+            ("testing the grid of wheels parameters", pipe.run),
+        )
+        for i, (text, stage) in enumerate(steps):
+            self.step(text, i, len(steps))
+            out = stage(cfg)
+        return out
 
     def _draw_method(self, _values: dict) -> str:
         self.result = None
