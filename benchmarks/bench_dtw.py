@@ -29,7 +29,7 @@ def main() -> None:
     from discrete_actions.pipeline import Config, Pipeline
 
     es = load(DATA)
-    X, _, _ = lseq.sample(es, 50, 2400, np.random.default_rng(np.random.SeedSequence([0, 0])))
+    X = lseq.sample(es, 50, 2400, np.random.SeedSequence([0, 0])).X
     init = X[np.random.default_rng(0).choice(len(X), 8, replace=False)].copy()
     dtw.kmeans(X[:200], 2, max_iter=1)  # compile (or load from the cache) before timing
 

@@ -38,7 +38,7 @@ def study(seed: int, shuffles: int) -> str:
     agree = sum(a.agree for a in acts)
     null = [len(pipe.shuffled(seed=1000 + s).run(Config()).actions) for s in range(shuffles)]
     ok = len(names) >= 4 and purity >= 0.7 and agree * 2 > len(acts)
-    err = abs(effect_errors(models_from_result(res, pipe))).mean(axis=0) if acts else (float("nan"),) * 2
+    err = abs(effect_errors(models_from_result(res, pipe.es))).mean(axis=0) if acts else (float("nan"),) * 2
     return (
         f"| {seed} | {len(acts)} | {len(names)} ({', '.join(names)}) | {purity:.0%} | {agree}/{len(acts)} "
         f"| {'yes' if ok else 'NO'} | {null} | {err[0]:.1f} mm/s, {err[1]:.1f} deg/s "

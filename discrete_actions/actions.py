@@ -19,20 +19,23 @@ Per cell (**deviation**, documented in docs/method.md): the paper scores a cell 
 which depends on all the other cells. We score it by its count n_c, whose exact null
 distribution is hypergeometric: P(X >= n_c), X ~ Hypergeometric(N, N_c, m). The same
 randomizations give the permutation version of that p-value, which agrees within Monte-Carlo
-error. The significant cells of a centroid with a significant D are its discrete action.
+error. The significant cells of a centroid with a significant D are its discrete action:
+``select_actions`` makes that choice from the tests and names each action twice (``naming``).
 """
 
 from __future__ import annotations
 
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
 from scipy import stats
 
-from .checks import DiscreteActionsError, check_choice, check_float, check_int
+from . import naming
+from .checks import TIE_TOL, DiscreteActionsError, Seed, check_alpha, check_choice, check_int, check_random_state
+from .experiences import PARAM_RANGE
 
 CORRECTIONS = ("none", "holm", "bh")
-TIE_TOL = 1e-9
 
 
 @dataclass(frozen=True)
@@ -40,8 +43,8 @@ class Grid:
     """G x G uniform cells over [lo, hi]^2 of (r, l); cell index = i_r * G + i_l."""
 
     G: int = 6
-    lo: float = -100.0
-    hi: float = 200.0
+    lo: float = PARAM_RANGE[0]
+    hi: float = PARAM_RANGE[1]
 
     def __post_init__(self) -> None:
         check_int("grid", self.G, 1, 50)
@@ -103,11 +106,11 @@ class ActionTest:
             return np.where(self.N_c > 0, self.n_c / self.N_c, np.nan)
 
 
-def null_ranks(N: int, randomizations: int = 5000, seed: int | np.random.SeedSequence = 0) -> np.ndarray:
+def null_ranks(N: int, randomizations: int = 5000, seed: Seed = 0) -> np.ndarray:
     """(R, N) ranks of R random permutations of N experiences: ``ranks < m`` is a uniformly
     random m-subset in each row. One matrix can serve every centroid and every grid."""
     R = check_int("randomizations", randomizations, 1, 10_000_000)
-    rng = np.random.default_rng(seed)
+    rng = check_random_state(seed)
     perms = rng.permuted(np.broadcast_to(np.arange(N), (R, N)), axis=1)
     return np.argsort(perms, axis=1).astype(np.int32)
 
@@ -117,7 +120,7 @@ def test_action(
     cells: np.ndarray,
     n_cells: int,
     randomizations: int = 5000,
-    seed: int | np.random.SeedSequence = 0,
+    seed: Seed = 0,
     centroid: int = -1,
     ranks: np.ndarray | None = None,
 ) -> ActionTest:
@@ -170,5 +173,101 @@ def adjust(p: np.ndarray, correction: str = "none") -> np.ndarray:
     return out
 
 
-def check_alpha(alpha: float, name: str = "alpha") -> float:
-    return check_float(name, alpha, 0.0, 1.0, open_lo=True, open_hi=True)
+# -- the discrete actions -------------------------------------------------------------------------
+@dataclass(frozen=True)
+class Cell:
+    """One significant cell of an action: its (r, l) ranges, adjusted p-value and the name of
+    the motion its centre command would be given."""
+
+    r: tuple[float, float]
+    l: tuple[float, float]  # noqa: E741 -- the paper's name
+    p_value: float
+    name: str
+
+
+@dataclass(frozen=True)
+class Action:
+    """A discrete action: the cells of one controller's parameter space that lead to an outcome."""
+
+    controller: str
+    centroid: int
+    p_value: float  # of D, after the correction
+    D: float
+    n_experiences: int
+    cells: tuple[Cell, ...]
+    label: str  # majority motion name of its cells' centres
+    purity: float  # share of its cells with that name
+    outcome_label: str  # named from the centroid's measured velocities
+
+    @property
+    def agree(self) -> bool:
+        return self.label == self.outcome_label
+
+
+@dataclass(frozen=True)
+class Selection:
+    """What ``select_actions`` decided: the actions (most significant first), the corrected
+    p-value of D per testable centroid, and a note for every centroid that fell short."""
+
+    actions: tuple[Action, ...]
+    kl_p_adjusted: dict[int, float]
+    notes: tuple[str, ...]
+
+
+def select_actions(
+    tests: Mapping[int, ActionTest],
+    grid: Grid,
+    outcome_labels: Sequence[str],
+    alpha: float = 0.01,
+    correction: str = "none",
+    controller: str = "wheels",
+) -> Selection:
+    """The discrete actions among the grid ``tests`` of the screened centroids (paper 2.4).
+
+    A centroid's action is the set of its cells whose count p-value, corrected over the
+    non-empty cells, is below ``alpha``, provided its D is significant after ``correction``
+    over the testable centroids (those with a distinctive experience). Each action is named
+    from its cells' centre commands and, independently, by ``outcome_labels[centroid]``
+    (``naming.name_centroid`` of the centroid's measured velocities).
+    """
+    alpha = check_alpha(alpha)
+    correction = check_choice("correction", correction, CORRECTIONS)
+    empty = [c for c, t in tests.items() if t.m == 0]
+    notes = [f"centroid {c}: no distinctive {controller} experience, so nothing to test" for c in empty]
+    testable = [c for c, t in tests.items() if t.m > 0]
+    adjusted = dict(zip(testable, adjust(np.array([tests[c].p_value for c in testable]), correction)))
+    found = []
+    for c in testable:
+        t = tests[c]
+        if adjusted[c] >= alpha:
+            continue
+        nonempty = np.flatnonzero(t.N_c > 0)
+        cell_adj = adjust(t.cell_p[nonempty], correction)
+        keep = cell_adj < alpha
+        sig = nonempty[keep][np.argsort(cell_adj[keep], kind="stable")]  # most significant first
+        if len(sig) == 0:
+            notes.append(f"centroid {c}: D is significant (p = {adjusted[c]:.3g}) but no single cell is")
+            continue
+        adj_of = dict(zip(nonempty.tolist(), cell_adj.tolist()))
+        cells = []
+        for cell in sig:
+            rb, lb = grid.bounds(cell)
+            cells.append(Cell(rb, lb, float(adj_of[int(cell)]), naming.name_command(*grid.centre(cell))))
+        label, purity = naming.name_cells([grid.centre(cell) for cell in sig])
+        found.append(
+            Action(
+                controller=controller,
+                centroid=c,
+                p_value=float(adjusted[c]),
+                D=t.D,
+                n_experiences=t.m,
+                cells=tuple(cells),
+                label=label,
+                purity=purity,
+                outcome_label=outcome_labels[c],
+            )
+        )
+    if not found:
+        notes.append("no significant discrete action at these settings")
+    found.sort(key=lambda a: (a.p_value, a.centroid))
+    return Selection(tuple(found), {int(c): float(p) for c, p in adjusted.items()}, tuple(notes))

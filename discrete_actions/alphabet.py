@@ -62,17 +62,19 @@ def fit(
 ) -> Alphabet:
     """Cluster ``windows`` (M, L, d) into ``k`` clusters with DTW k-means.
 
-    ``init`` (k, L, d) fixes the initial centroids (otherwise k-means++ from ``seed``).
+    ``init`` (k, L, d) fixes the initial centroids (otherwise k-means++ from ``seed``, an int
+    because tslearn's ``random_state`` takes one).
     """
     if windows.ndim != 3 or len(windows) == 0:
         raise DiscreteActionsError(f"windows must be a non-empty (M, L, d) array, got shape {windows.shape}")
     k = check_int("k", k, 1, len(windows))
+    seed = check_int("seed", seed, 0)
     band = check_band(band, windows.shape[1])
     max_iter = check_int("max_iter", max_iter, 1, 1000)
     engine = check_choice("engine", engine, ENGINES)
     if engine == "numba":
-        centroids, _, inertia, n_iter = dtw.kmeans(windows, k, band, max_iter, seed, init)
-        return Alphabet(centroids, inertia, n_iter, band, engine)
+        km = dtw.kmeans(windows, k, band, max_iter, seed, init)
+        return Alphabet(km.centroids, km.inertia, km.n_iter, band, engine)
 
     from tslearn.clustering import TimeSeriesKMeans
 

@@ -12,6 +12,14 @@ from collections.abc import Iterable
 
 import numpy as np
 
+# What a seed may be, everywhere in the package (see ``check_random_state``).
+Seed = int | np.random.SeedSequence | np.random.Generator
+
+# A randomization test counts a draw "at least as extreme" as the observed statistic within this
+# tolerance, so that a draw equal to it up to rounding (a different summation order) is a tie.
+# The one tolerance of every randomization test in the package (``outcomes``, ``actions``).
+TIE_TOL = 1e-9
+
 
 class DiscreteActionsError(ValueError):
     """A user-facing error: bad input or an unreadable data file (one clear line)."""
@@ -54,12 +62,35 @@ def check_float(
     return v
 
 
+def check_alpha(alpha: object, name: str = "alpha") -> float:
+    """A significance level: a number in (0, 1)."""
+    return check_float(name, alpha, 0.0, 1.0, open_lo=True, open_hi=True)
+
+
 def check_choice(name: str, value: object, choices: Iterable[str]) -> str:
     """Return ``value`` if it is one of ``choices``, else raise listing them."""
     choices = tuple(choices)
     if value not in choices:
         raise DiscreteActionsError(f"{name} must be one of {', '.join(map(repr, choices))}, got {value!r}")
     return value  # type: ignore[return-value]
+
+
+def check_random_state(seed: object, name: str = "seed") -> np.random.Generator:
+    """The package's one seed convention, as scikit-learn's ``check_random_state``.
+
+    An int >= 0 or a ``numpy.random.SeedSequence`` gives ``numpy.random.default_rng(seed)``; a
+    ``Generator`` is returned as it is (so a caller can thread one stream through several
+    draws). The streams are numpy's own, so every seed gives the numbers it always gave.
+    """
+    if isinstance(seed, np.random.Generator):
+        return seed
+    if isinstance(seed, np.random.SeedSequence):
+        return np.random.default_rng(seed)
+    if isinstance(seed, (int, np.integer)) and not isinstance(seed, bool):
+        return np.random.default_rng(check_int(name, seed, 0))
+    raise DiscreteActionsError(
+        f"{name} must be an integer >= 0, a numpy SeedSequence or a numpy Generator, got {seed!r}"
+    )
 
 
 def _fmt(x: float) -> str:

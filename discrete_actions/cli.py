@@ -1,9 +1,10 @@
 """The command line: ``python -m discrete_actions COMMAND ...``.
 
 Commands: ``simulate`` records an experience set, ``summary`` describes one, ``reproduce``
-runs the method, ``course`` copies the notebooks for a class, ``doctor`` checks the
-installation. Every error in the input is one line on stderr and a non-zero exit, never a
-traceback.
+runs the method, ``plan`` plans with the actions it finds, ``course`` copies the notebooks for
+a class, ``doctor`` checks the installation. Each command parses its options here and leaves
+the work, and the files it writes, to the library (``report.write``, ``planning.write``).
+Every error in the input is one line on stderr and a non-zero exit, never a traceback.
 """
 
 from __future__ import annotations
@@ -39,6 +40,47 @@ def _data_argument(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--data", default=None, help="an experience set .npz (default: the shipped one)")
 
 
+# The reproduce options: one per Config field, with its type, and its help without the default,
+# which comes from Config itself (its one home).
+_CONFIG_HELP = {
+    "L": (int, "L-sequence length in samples (100 samples = 1 s)"),
+    "M": (int, "L-sequences sampled for clustering"),
+    "k": (int, "number of centroids"),
+    "band": (_band, "Sakoe-Chiba radius, or 'none' for full DTW"),
+    "engine": (str, "DTW engine (numba is fast, tslearn the reference)"),
+    "grid": (int, "grid cells per axis"),
+    "alpha": (float, "significance level"),
+    "experience_alpha": (float, "distinctive-experience level"),
+    "correction": (str, "multiple-comparison correction"),
+    "test": (str, "centroid test"),
+    "screen": (str, "centroids to analyse"),
+    "seed": (int, "random seed"),
+    "randomizations": (int, "randomizations R"),
+}
+
+
+def _config_arguments(parser: argparse.ArgumentParser) -> None:
+    from .actions import CORRECTIONS
+    from .alphabet import ENGINES
+    from .outcomes import TESTS
+    from .pipeline import SCREENS, Config
+
+    choices = {"engine": ENGINES, "correction": CORRECTIONS, "test": TESTS, "screen": SCREENS}
+    defaults = Config()
+    for name, (kind, text) in _CONFIG_HELP.items():
+        default = getattr(defaults, name)
+        among = f": {', '.join(choices[name])}" if name in choices else ""
+        shown = "none" if default is None else default
+        parser.add_argument(f"--{name.replace('_', '-')}", dest=name, type=kind, default=default,
+                            help=f"{text}{among} (default {shown})")  # fmt: skip
+
+
+def _config(args: argparse.Namespace):
+    from .pipeline import Config
+
+    return Config(**{name: getattr(args, name) for name in _CONFIG_HELP})
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="python -m discrete_actions",
@@ -55,29 +97,20 @@ def build_parser() -> argparse.ArgumentParser:
 
     rep = sub.add_parser("reproduce", help="learn the discrete actions and write the paper's figures")
     _data_argument(rep)
-    rep.add_argument("--L", type=int, default=50, help="L-sequence length in samples (default 50 = 0.5 s)")
-    rep.add_argument("--M", type=int, default=2400, help="L-sequences sampled for clustering (default 2400)")
-    rep.add_argument("--k", type=int, default=8, help="number of centroids (default 8)")
-    rep.add_argument("--band", type=_band, default=None, help="Sakoe-Chiba radius, or 'none' for full DTW")
-    rep.add_argument("--engine", default="numba", help="DTW engine: numba (fast) or tslearn (reference)")
-    rep.add_argument("--grid", type=int, default=6, help="grid cells per axis (default 6)")
-    rep.add_argument("--alpha", type=float, default=0.01, help="significance level (default 0.01)")
-    rep.add_argument("--experience-alpha", type=float, default=0.05, help="distinctive-experience level (0.05)")
-    rep.add_argument("--correction", default="none", help="none, holm or bh (default none)")
-    rep.add_argument("--test", default="randomization", help="centroid test: randomization or gtest")
-    rep.add_argument("--screen", default="all", help="centroids to analyse: all, positive or significant")
-    rep.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
-    rep.add_argument("--randomizations", type=int, default=5000, help="randomizations R (default 5000)")
+    _config_arguments(rep)
     rep.add_argument("--out", required=True, help="output directory")
 
     summ = sub.add_parser("summary", help="describe a recorded experience set")
     _data_argument(summ)
 
+    from .planning import TIME_LIMIT
+
     pl = sub.add_parser("plan", help="plan with the learned actions in the simulator, against baselines")
     _data_argument(pl)
     pl.add_argument("--trials", type=int, default=50, help="start and goal pairs (default 50)")
     pl.add_argument("--seed", type=_nonneg_int, default=0, help="seed of the starts and goals (default 0)")
-    pl.add_argument("--time-limit", type=float, default=60.0, help="robot seconds per trial (default 60)")
+    pl.add_argument("--time-limit", type=float, default=TIME_LIMIT,
+                    help=f"robot seconds per trial (default {TIME_LIMIT:g})")  # fmt: skip
     pl.add_argument("--out", required=True, help="output directory: plan.json, models.json, plan.png")
 
     course = sub.add_parser("course", help="copy the notebooks to a folder, for a class")
@@ -117,7 +150,7 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 def _simulate(args: argparse.Namespace) -> int:
     from .experiences import check_out_path, collect, save
-    from .summary import describe
+    from .report import describe
 
     out = check_out_path(args.out, "--out")  # before the simulation, not after it
     t0 = time.perf_counter()
@@ -135,54 +168,39 @@ def _data(path: str | None):
 
 
 def _summary(args: argparse.Namespace) -> int:
-    from .summary import describe
+    from .report import describe
 
     print(describe(_data(args.data)))
     return 0
 
 
 def _plan(args: argparse.Namespace) -> int:
-    import json
     from pathlib import Path
 
     import matplotlib
 
     matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
 
-    from . import planning, plots
+    from . import planning
     from .checks import check_float, check_int
-    from .files import write_text
     from .pipeline import Pipeline
-    from .report import save_figure
 
     trials = check_int("--trials", args.trials, 1, 10_000)
     limit = check_float("--time-limit", args.time_limit, 1.0, 3600.0)
     out = Path(args.out)
-    if out.exists() and not out.is_dir():
+    if out.exists() and not out.is_dir():  # before the trials, not after them
         raise DiscreteActionsError(f"--out {args.out!r} exists and is not a directory")
     t0 = time.perf_counter()
     pipe = Pipeline(_data(args.data))
     learned = planning.learned_models(pipe)
-    sets = {"learned": learned, "random": [], "handcoded": planning.handcoded_models()}
     tasks = planning.tasks(trials, args.seed)
-    results = planning.evaluate(sets, tasks, time_limit=limit)
-    table = planning.summary(results)
-    out.mkdir(parents=True, exist_ok=True)
-    doc = {"trials": trials, "seed": args.seed, "time_limit": limit, "goal_radius": 0.3, "step": 1.0,
-           "data": args.data or "shipped", "results": table}  # fmt: skip
-    write_text(out / "plan.json", json.dumps(doc, indent=2) + "\n")
-    write_text(out / "models.json", planning.models_to_json(learned))
-    fig = plots.planned_paths(tasks, results)
-    save_figure(fig, out / "plan.png")
-    plt.close(fig)
+    results = planning.evaluate(planning.action_sets(learned), tasks, time_limit=limit)
+    planning.write(out, learned, tasks, results, seed=args.seed, time_limit=limit, data=args.data or "shipped")
     print("learned action models:")
     for m in learned:
         print(f"  {m}")
-    print(f"\n{'action set':10s} {'success':>8s} {'mean time to goal':>18s}")
-    for name, row in table.items():
-        mean = "-" if row["mean_time_to_goal"] is None else f"{row['mean_time_to_goal']:.1f} s"
-        print(f"{name:10s} {row['success_rate']:8.0%} {mean:>18s}")
+    print()
+    print(planning.summary_text(planning.summary(results)))
     print(f"\n{trials} trials in {time.perf_counter() - t0:.1f} s; wrote {out}/plan.json, models.json, plan.png")
     return 0
 
@@ -216,13 +234,9 @@ def _reproduce(args: argparse.Namespace) -> int:
     from pathlib import Path
 
     from . import report
-    from .pipeline import Config, Pipeline
+    from .pipeline import Pipeline
 
-    cfg = Config(
-        L=args.L, M=args.M, k=args.k, band=args.band, grid=args.grid, alpha=args.alpha,
-        experience_alpha=args.experience_alpha, correction=args.correction, test=args.test,
-        screen=args.screen, seed=args.seed, randomizations=args.randomizations, engine=args.engine,
-    )  # fmt: skip
+    cfg = _config(args)
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise DiscreteActionsError(f"--out {args.out!r} exists and is not a directory")

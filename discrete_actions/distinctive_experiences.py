@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import stats
 
-from .checks import check_float
+from .checks import check_alpha
 
 
 @dataclass(frozen=True)
@@ -42,7 +42,7 @@ class Distinctive:
 
 def select(n: np.ndarray, experience_alpha: float = 0.05) -> Distinctive:
     """Binomial selection over the (n_experiences, k) window-count matrix ``n``."""
-    experience_alpha = check_float("experience_alpha", experience_alpha, 0.0, 1.0, open_lo=True, open_hi=True)
+    experience_alpha = check_alpha(experience_alpha, "experience_alpha")
     density = n.sum(axis=0) / n.sum()  # population density of each centroid
     per_exp = n.sum(axis=1, keepdims=True)
     # P(X >= x), X ~ Binomial(windows of the run, density): sf(x - 1).

@@ -20,11 +20,12 @@ so a new kernel does not compile them again.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 from numba import njit, prange
 
-from .checks import DiscreteActionsError, check_int
+from .checks import DiscreteActionsError, Seed, check_int, check_random_state
 
 FULL = -1  # radius meaning "no band"
 
@@ -450,24 +451,35 @@ def kmeans_plusplus(X: np.ndarray, k: int, band: int | None, rng: np.random.Gene
     return X[centres].copy()
 
 
+@dataclass(frozen=True)
+class KMeans:
+    """A DTW k-means clustering: ``centroids`` (k, L, d), each series' ``labels``, the
+    ``inertia`` (mean squared DTW distance to the assigned centroid at the last assignment, as
+    tslearn reports it) and the iterations run, ``n_iter``."""
+
+    centroids: np.ndarray
+    labels: np.ndarray
+    inertia: float
+    n_iter: int
+
+
 def kmeans(
     X: np.ndarray,
     k: int,
     band: int | None = None,
     max_iter: int = 10,
-    seed: int = 0,
+    seed: Seed = 0,
     init: np.ndarray | None = None,
     tol: float = 1e-6,
-) -> tuple[np.ndarray, np.ndarray, float, int]:
-    """DTW k-means with DBA, tslearn's loop: (centroids, labels, inertia, iterations).
+) -> KMeans:
+    """DTW k-means with DBA, tslearn's loop (paper 2.2).
 
-    ``inertia`` is the mean squared DTW distance to the assigned centroid at the last
-    assignment, as tslearn reports it. With an empty cluster the run restarts from a new
-    k-means++ seeding (tslearn does the same, up to 10 attempts).
+    With an empty cluster the run restarts from a new k-means++ seeding (tslearn does the
+    same, up to 10 attempts).
     """
     X = np.ascontiguousarray(X, dtype=np.float64)
     k = check_int("k", k, 1, len(X))
-    rng = np.random.default_rng(seed)
+    rng = check_random_state(seed)
     for _attempt in range(10):
         centres = np.array(init, dtype=np.float64) if init is not None else kmeans_plusplus(X, k, band, rng)
         old = np.inf
@@ -487,7 +499,7 @@ def kmeans(
                 break
             old = inertia
         if not empty:
-            return centres, labels, inertia, n_iter
+            return KMeans(centres, labels, inertia, n_iter)
         if init is not None:
             raise DiscreteActionsError("k-means left a cluster empty from the given initial centroids")
     raise DiscreteActionsError(f"k-means left a cluster empty in 10 attempts: k = {k} is too many for these data")
@@ -500,7 +512,7 @@ def warm_up() -> float:
     import time
 
     t0 = time.perf_counter()
-    rng = np.random.default_rng(0)
+    rng = check_random_state(0)
     X = rng.normal(size=(6, 8, 2))
     for band in (None, 2):
         cdist(X, X[:2], band)

@@ -15,7 +15,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import stats
 
-from .checks import check_choice, check_int
+from .checks import DiscreteActionsError, check_choice, check_int, check_random_state
+from .controllers import CONTROLLERS
 from .experiences import ExperienceSet
 from .outcomes import shares
 from .robot import RobotSpec
@@ -103,7 +104,7 @@ def full_turn_time(seconds: object, r: float = 100.0, l: float = -100.0) -> Feed
 # -- 02 collecting experiences ------------------------------------------------------------------
 def time_share(es: ExperienceSet, controller: str, share: object) -> Feedback:
     """Exercise 2.1: the share (0-1) of all recorded time the robot spent under ``controller``."""
-    controller = check_choice("controller", controller, ("wheels", "null", "open_space"))
+    controller = check_choice("controller", controller, CONTROLLERS)
     truth = es.durations[es.controller == controller].sum() / es.durations.sum()
     if _unanswered(share) is None and isinstance(v := _number(share, "share"), float) and v > 1:
         return Feedback(False, "Give the share as a fraction between 0 and 1, not a percentage.")
@@ -223,7 +224,7 @@ def band_for_euclidean(band: object) -> Feedback:
         return v
     if v != int(v) or v < 0:
         return Feedback(False, "A band radius is a whole number >= 0.")
-    rng = np.random.default_rng(0)
+    rng = check_random_state(0)
     x, y = rng.normal(size=(2, 1, 30, 2))
     same = np.isclose(dtw.cdist(x, y, int(v))[0, 0], np.linalg.norm(x - y))
     if same:
@@ -251,7 +252,7 @@ def quarter_turn(models, name: str, seconds: object) -> Feedback:
     """Exercise 9.1: how long action ``name`` of ``models`` takes to turn the robot 90 degrees."""
     by_name = {m.name: m for m in models}
     if name not in by_name:
-        raise ValueError(f"name must be one of {sorted(by_name)}, got {name!r}")
+        raise DiscreteActionsError(f"name must be one of {sorted(by_name)}, got {name!r}")
     w = by_name[name].effect[1]
     return _close(seconds, 90.0 / abs(w), f"the time for a quarter turn with {name} (s)", rel=0.02,
                   hint="The model's effect gives its turning rate in degrees per second.")  # fmt: skip

@@ -1,14 +1,23 @@
-"""The paper's two figures, from a pipeline ``Result`` (paper 2.3 Figure 1, 3.2 Figure 2).
+"""Pictures of the method: its steps and what it found, mostly from a pipeline ``Result``.
 
-Figure 1: the wheels experiences' (left, right) wheel speeds, each distinctive one marked by
-its most significant outcome centroid. Figure 2: for each discrete action, p(C | cell) on the
-grid (darker = more likely), its significant cells outlined. Each centroid keeps one colour and
-one marker everywhere (Okabe-Ito colours plus distinct shapes, for colour-blind readers).
+The paper's two figures: Figure 1 (paper 2.3), the wheels experiences' (left, right) wheel
+speeds, each distinctive one marked by its most significant outcome centroid; Figure 2 (paper
+3.2), for each discrete action, p(C | cell) on the grid (darker = more likely), its significant
+cells outlined. Beside them, one picture per step for the notebooks: the method as a diagram,
+a DTW alignment, the alphabet and its inertia, an experience as tokens, the outcome shares, a
+randomization distribution, the null counts.
+
+The split with ``plots``: that module draws the robot, its world and its runs (the simulator
+and the recorded data); this one draws the method. Every public function returns the
+matplotlib ``Figure`` and takes an ``ax`` when it draws a single panel. Each centroid keeps one
+colour and one marker everywhere (Okabe-Ito colours plus distinct shapes, for colour-blind
+readers).
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 
 import matplotlib.pyplot as plt
 import numpy as np
@@ -16,9 +25,8 @@ from matplotlib.patches import Rectangle
 
 from .experiences import ExperienceSet
 from .pipeline import Result
-from .plots import OKABE_ITO
-
-MARKERS = ("o", "s", "^", "D", "v", "P", "X", "*", "<", ">", "h", "p")
+from .plots import MARKERS, OKABE_ITO, axes_or_new
+from .robot import CHANNELS
 
 
 def centroid_style(c: int) -> dict:
@@ -28,12 +36,9 @@ def centroid_style(c: int) -> dict:
 
 def figure1(result: Result, es: ExperienceSet, ax: plt.Axes | None = None) -> plt.Figure:
     """Scatter of the wheels experiences' parameters labelled by distinctive centroid."""
-    if ax is None:
-        fig, ax = plt.subplots(figsize=(6.2, 5.6))
-    else:
-        fig = ax.figure
+    fig, ax = axes_or_new(ax, (6.2, 5.6))
     w = result.wheels
-    params = es.params[w]
+    params = result.check_data(es).params[w]
     tested = sorted(result.tests)
     best = result.distinctive.best(tested)[w]
     none = best < 0
@@ -108,6 +113,73 @@ def figure2(result: Result, max_cols: int = 4) -> plt.Figure:
 
 
 # -- the notebooks' figures, one step of the paper each ------------------------------------------
+PIPELINE_STEPS = (
+    ("experiences", "120 runs of 3 controllers,\nsensors every 10 ms", "01-02"),
+    ("L-sequences", "M windows of L samples,\nscaled channels", "04"),
+    ("alphabet", "DTW k-means:\nk centroids", "03-04"),
+    ("distinctive\noutcomes", "p(C | P) vs p(C | not P)", "05"),
+    ("distinctive\nexperiences", "runs where C is\nover-represented", "06"),
+    ("discrete\nactions", "grid of (r, l), KL test,\nsignificant cells", "07"),
+)
+
+
+def pipeline_diagram(ax: plt.Axes | None = None) -> plt.Figure:
+    """The method as one picture: its steps left to right, with the notebook of each."""
+    fig, ax = axes_or_new(ax, (12, 2.6), dpi=80)
+    n = len(PIPELINE_STEPS)
+    for i, (name, what, nb) in enumerate(PIPELINE_STEPS):
+        x = i * 2.0
+        ax.add_patch(plt.Rectangle((x, 0.9), 1.6, 1.0, facecolor=OKABE_ITO[i % 7], alpha=0.35, edgecolor="black"))
+        ax.text(x + 0.8, 1.4, name, ha="center", va="center", fontsize=10, fontweight="bold")
+        ax.text(x + 0.8, 0.55, what, ha="center", va="center", fontsize=8)
+        ax.text(x + 0.8, 2.1, f"notebook {nb}", ha="center", va="center", fontsize=8, color="#555555")
+        if i < n - 1:
+            ax.annotate("", xy=(x + 2.0, 1.4), xytext=(x + 1.6, 1.4), arrowprops={"arrowstyle": "->", "lw": 1.5})
+    ax.text(2 * n - 1.1, -0.15, "notebook 08: checked against the simulator's truth and shuffled data",
+            ha="right", fontsize=8, color="#555555")  # fmt: skip
+    ax.set_xlim(-0.2, 2 * n - 0.2)
+    ax.set_ylim(-0.35, 2.4)
+    ax.axis("off")
+    ax.set_title("The method, step by step (the wheels parameters enter only at the last step)")
+    return fig
+
+
+def dtw_alignment(x: np.ndarray, y: np.ndarray, band: int | None = None, channel: int = 3,
+                  names: tuple[str, str] = ("x", "y")) -> plt.Figure:  # fmt: skip
+    """How DTW (paper 2.2) matches two windows (L, d): the two series of one ``channel`` with the matched
+    samples joined (left) and the warping path over the cost matrix (right). The path is
+    DTW path over all channels (``dtw.path``, as tslearn's), with a Sakoe-Chiba ``band`` if given."""
+    from . import dtw
+
+    path, dist = dtw.path(x, y, band)
+    euclid = float(np.linalg.norm(x - y))
+    fig, (left, right) = plt.subplots(1, 2, figsize=(11, 3.8), dpi=80, gridspec_kw={"width_ratios": [2.2, 1]})
+    t = np.arange(len(x))
+    gap = 1.2 * (np.ptp(np.r_[x[:, channel], y[:, channel]]) or 1.0)
+    for i, j in path[:: max(1, len(path) // 60)]:
+        left.plot([i, j], [x[i, channel] + gap, y[j, channel]], color="#bbbbbb", lw=0.7, zorder=1)
+    left.plot(t, x[:, channel] + gap, color="#0072B2", lw=2, label=f"{names[0]} (raised by {gap:.2g})")
+    left.plot(t, y[:, channel], color="#D55E00", lw=2, label=names[1])
+    left.set_xlabel("sample (10 ms each)")
+    left.set_ylabel(f"{CHANNELS[channel].replace('_', ' ')} (scaled)")
+    left.legend(fontsize=8, loc="upper left")
+    left.set_title(f"DTW = {dist:.2f}, Euclidean = {euclid:.2f}  (grey: matched samples)", fontsize=10)
+    cost = ((x[:, None, :] - y[None, :, :]) ** 2).sum(axis=-1)
+    right.imshow(cost, origin="lower", cmap="Greys", aspect="equal")
+    p = np.array(path)
+    right.plot(p[:, 1], p[:, 0], color="#D55E00", lw=2)
+    if band is not None:
+        right.plot(t, t + band, color="#56B4E9", ls="--", lw=1)
+        right.plot(t, t - band, color="#56B4E9", ls="--", lw=1)
+        right.set_xlim(-0.5, len(y) - 0.5)
+        right.set_ylim(-0.5, len(x) - 0.5)
+    right.set_xlabel(f"sample of {names[1]}")
+    right.set_ylabel(f"sample of {names[0]}")
+    right.set_title("warping path over the cost matrix" + ("" if band is None else f" (band {band})"), fontsize=10)
+    fig.tight_layout()
+    return fig
+
+
 CENTROID_ROWS = (
     ("heading\nchange (deg)", (0,)),
     ("wheels r, l\n(mm/s)", (1, 2)),
@@ -151,13 +223,14 @@ def centroids(result: Result, max_cols: int = 8) -> plt.Figure:
     return fig
 
 
-def token_strip(result: Result, es: ExperienceSet, i: int, labels: np.ndarray, owner: np.ndarray) -> plt.Figure:
-    """Experience ``i`` written in the alphabet: its velocities, and below them the strip of
-    centroid labels of its windows (paper 2.2, tokenizing)."""
-    e = es.experience(i)
+def token_strip(result: Result, es: ExperienceSet, i: int) -> plt.Figure:
+    """Experience ``i`` of ``es`` (the set ``result`` was found in) written in the alphabet: its
+    velocities, and below them the strip of centroid labels of its windows (paper 2.2,
+    tokenizing)."""
+    e = result.check_data(es).experience(i)
     L = result.config.L
     stride = result.config.stride or L
-    mine = labels[owner == i]
+    mine = result.window_labels[result.window_owner == i]
     t = np.arange(len(e["samples"])) * es.dt
     fig, (top, strip) = plt.subplots(
         2, 1, figsize=(9, 3.6), dpi=80, sharex=True, gridspec_kw={"height_ratios": [3, 1]}
@@ -180,18 +253,17 @@ def token_strip(result: Result, es: ExperienceSet, i: int, labels: np.ndarray, o
     return fig
 
 
-def outcome_shares(
-    result: Result, window_counts: np.ndarray, controller: np.ndarray, name: str = "wheels"
-) -> plt.Figure:
-    """p(C | controller) against p(C | not controller) per centroid, marked +, - or 0 (paper 2.2)."""
+def outcome_shares(result: Result, es: ExperienceSet, name: str = "wheels", ax: plt.Axes | None = None) -> plt.Figure:
+    """p(C | controller ``name``) against p(C | not it) per centroid, over the windows of ``es``
+    (the set ``result`` was found in), each marked +, - or 0 (paper 2.2)."""
     from .outcomes import shares
 
-    inside, outside = shares(window_counts, controller, name)
+    inside, outside = shares(result.window_counts, result.check_data(es).controller, name)
     row = result.centroid_tests.controllers.index(name)
     signs = result.signs[row]
     k = len(inside)
     x = np.arange(k)
-    fig, ax = plt.subplots(figsize=(max(6.0, 0.8 * k + 2), 3.4), dpi=80)
+    fig, ax = axes_or_new(ax, (max(6.0, 0.8 * k + 2), 3.4), dpi=80)
     ax.bar(x - 0.2, inside, 0.4, color="#0072B2", label=f"p(C | {name})")
     ax.bar(x + 0.2, outside, 0.4, color="#bbbbbb", label=f"p(C | not {name})")
     top = max(inside.max(), outside.max())
@@ -209,13 +281,13 @@ def outcome_shares(
     return fig
 
 
-def null_distribution(result: Result, centroid: int, ax: plt.Axes | None = None) -> plt.Figure:
-    """The randomization distribution of D for one centroid, with the observed D (paper 2.4)."""
+def null_distribution(
+    result: Result, centroid: int, ax: plt.Axes | None = None, title: str | None = None
+) -> plt.Figure:
+    """The randomization distribution of D for one centroid, with the observed D (paper 2.4).
+    ``title`` goes before the panel's own title (which gives m and p)."""
     t = result.tests[centroid]
-    if ax is None:
-        fig, ax = plt.subplots(figsize=(5.2, 3.2), dpi=80)
-    else:
-        fig = ax.figure
+    fig, ax = axes_or_new(ax, (5.2, 3.2), dpi=80)
     if t.m == 0:
         ax.text(0.5, 0.5, f"C{centroid}: no distinctive wheels experience", ha="center", va="center")
         ax.axis("off")
@@ -225,8 +297,32 @@ def null_distribution(result: Result, centroid: int, ax: plt.Axes | None = None)
     ax.axvline(t.D, color=style["color"], lw=2.5, label=f"observed D = {t.D:.2f}")
     ax.set_xlabel("D (nats)")
     ax.set_ylabel("randomizations")
-    ax.set_title(f"C{centroid} ({result.outcome_labels[centroid]}): m = {t.m}, p = {t.p_value:.2g}", fontsize=10)
+    own = f"C{centroid} ({result.outcome_labels[centroid]}): m = {t.m}, p = {t.p_value:.2g}"
+    if title is None:
+        ax.set_title(own, fontsize=10)
+    else:
+        ax.set_title(f"{title}: {own}", fontsize=9)
     ax.legend(fontsize=8)
+    return fig
+
+
+def null_distributions(results: dict[str, Result], centroid: int) -> plt.Figure:
+    """``null_distribution`` of ``centroid`` side by side for several results, each panel
+    titled by its key (notebook 07: the real parameters beside shuffled ones)."""
+    fig, axes = plt.subplots(1, len(results), figsize=(5.25 * len(results), 3.3), dpi=80, squeeze=False)
+    for ax, (name, result) in zip(axes[0], results.items()):
+        null_distribution(result, centroid, ax=ax, title=name)
+    fig.tight_layout()
+    return fig
+
+
+def inertia(ks: Sequence[int], inertias: Sequence[float], ax: plt.Axes | None = None) -> plt.Figure:
+    """The DTW k-means inertia against the number of centroids k (paper 2.2: choosing k)."""
+    fig, ax = axes_or_new(ax, (5, 3), dpi=80)
+    ax.plot(ks, inertias, "o-", color="#0072B2")
+    ax.set_xlabel("k (centroids)")
+    ax.set_ylabel("inertia")
+    ax.set_title("DTW k-means inertia against k")
     return fig
 
 
@@ -248,29 +344,3 @@ def null_counts(found: dict[str, np.ndarray], real: dict[str, int] | None = None
     axes[0, 0].set_ylabel("shuffled data sets")
     fig.tight_layout()
     return fig
-
-
-def parameters(es: ExperienceSet, ax: plt.Axes | None = None) -> plt.Axes:
-    """The wheels commands the robot drew, (l, r) as in Figure 1, marked by the name a person
-    would give each command (the ground truth the method never sees)."""
-    from .naming import MOTIONS, name_command
-
-    if ax is None:
-        _, ax = plt.subplots(figsize=(6.2, 5.2), dpi=80)
-    w = es.indices("wheels")
-    names = np.array([name_command(r, l) for r, l in es.params[w]])
-    for j, motion in enumerate(MOTIONS):
-        mine = names == motion
-        if np.any(mine):
-            ax.scatter(es.params[w][mine, 1], es.params[w][mine, 0], s=30, color=OKABE_ITO[j], edgecolor="black",
-                       linewidth=0.4, marker=MARKERS[j], label=f"{motion} ({mine.sum()})")  # fmt: skip
-    lo, hi = es.meta.get("param_range", [-100.0, 200.0])
-    ax.plot([lo, hi], [lo, hi], ls=":", color="#777777", lw=1)
-    ax.axhline(0, color="#dddddd", lw=0.8, zorder=0)
-    ax.axvline(0, color="#dddddd", lw=0.8, zorder=0)
-    ax.set_aspect("equal")
-    ax.set_xlabel("left wheel speed l (mm/s)")
-    ax.set_ylabel("right wheel speed r (mm/s)")
-    ax.set_title(f"The {len(w)} wheels commands, named by what they should do")
-    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
-    return ax

@@ -18,6 +18,8 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import BinaryIO
 
+from .checks import DiscreteActionsError
+
 
 @contextlib.contextmanager
 def atomic_write(path: str | os.PathLike) -> Iterator[BinaryIO]:
@@ -51,7 +53,7 @@ def package_dir(name: str) -> Path:
     """The folder of the package's ``notebooks`` or ``data``: inside an installed wheel, or in
     the source checkout this module belongs to (an editable install)."""
     if name not in ("notebooks", "data"):
-        raise ValueError(f"name must be 'notebooks' or 'data', got {name!r}")
+        raise DiscreteActionsError(f"name must be 'notebooks' or 'data', got {name!r}")
     try:
         return Path(str(importlib.resources.files(f"discrete_actions._{name}")))
     except ModuleNotFoundError:

@@ -1,7 +1,8 @@
 """L-sequences: fixed-length windows of the five sensor channels (paper 2.2).
 
 The paper samples subsequences of length L "uniformly" from the recorded data. Before any
-window is compared with another, the channels must share a scale (METHOD.md section 3):
+window is compared with another, the channels must share a scale (docs/method.md, "L-sequences
+and the alphabet"):
 
 - heading is unwrapped and taken relative to the window's first sample, because the absolute
   heading says where the robot happened to face, not what the action did;
@@ -18,7 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .checks import DiscreteActionsError, check_int
+from .checks import DiscreteActionsError, Seed, check_int, check_random_state
 from .experiences import ExperienceSet
 
 
@@ -105,21 +106,26 @@ def fit_scaler(es: ExperienceSet, L: int, data: np.ndarray | None = None) -> Sca
     return Scaler(L=L, mean=vel.mean(axis=0), std=std, heading_scale=heading_scale)
 
 
-def sample(
-    es: ExperienceSet, L: int = 50, M: int = 2400, seed: int | np.random.Generator = 0
-) -> tuple[np.ndarray, np.ndarray, Scaler]:
-    """Sample ``M`` scaled L-sequences uniformly over all valid (experience, start) pairs.
+@dataclass(frozen=True)
+class Sequences:
+    """The sampled L-sequences: ``X`` (M, L, 5) scaled, the global sample index where each
+    starts, and the ``scaler`` that scaled them (the alphabet is learned from ``X``)."""
 
-    Returns (windows (M, L, 5), their global start indices, the scaler).
-    """
+    X: np.ndarray
+    starts: np.ndarray
+    scaler: Scaler
+
+
+def sample(es: ExperienceSet, L: int = 50, M: int = 2400, seed: Seed = 0) -> Sequences:
+    """Sample ``M`` scaled L-sequences uniformly over all valid (experience, start) pairs."""
     L = check_L(es, L)
     starts_all = valid_starts(es, L)
     M = check_int("M", M, 1, len(starts_all))
-    rng = np.random.default_rng(seed)
+    rng = check_random_state(seed)
     starts = np.sort(rng.choice(starts_all, size=M, replace=False))
     data = unwrapped(es)
     scaler = fit_scaler(es, L, data)
-    return scaler.scale(raw_windows(data, starts, L)), starts, scaler
+    return Sequences(scaler.scale(raw_windows(data, starts, L)), starts, scaler)
 
 
 def tile(es: ExperienceSet, scaler: Scaler, stride: int | None = None) -> tuple[np.ndarray, np.ndarray]:
@@ -143,3 +149,11 @@ def window(es: ExperienceSet, scaler: Scaler, experience: int, start: int = 0) -
     piece = es.samples[a : a + scaler.L].copy()
     piece[:, 0] = _unwrap_deg(piece[:, 0])
     return scaler.scale(raw_windows(piece, np.array([0]), scaler.L))[0]
+
+
+def delayed(x: np.ndarray, d: int) -> np.ndarray:
+    """The window ``x`` (L, channels) with its motion starting ``d`` samples later, the first
+    sample held meanwhile: the same motion, out of step (what DTW forgives, paper 2.2)."""
+    x = np.asarray(x)
+    d = check_int("d", d, 0, len(x) - 1)
+    return np.concatenate([np.repeat(x[:1], d, axis=0), x[: len(x) - d]])

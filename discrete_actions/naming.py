@@ -1,4 +1,4 @@
-"""Names a person would give a wheel command, and the ground truth the paper lacked (METHOD 8).
+"""Names a person would give a wheel command, and the ground truth the paper lacked.
 
 The simulator knows what a command does: translation (r + l) / 2 and rotation (r - l) / b. A
 person watching names (r, l) by the first rule that holds: still (both within 40 mm/s of 0);
@@ -8,7 +8,8 @@ Remember the convention: r > l turns left.
 
 An action is named twice: from its cells' commands (which restates the parameters), and,
 independently, from the velocities its outcome centroid actually measured. Where the two
-names agree, the method found what the robot does.
+names agree, the method found what the robot does. (docs/method.md, "Naming (ground truth the
+paper did not have)".)
 """
 
 from __future__ import annotations
@@ -17,6 +18,8 @@ import math
 from collections import Counter
 
 import numpy as np
+
+from .robot import RobotSpec
 
 MOTIONS = ("still", "backward", "hard-left", "hard-right", "forward", "forward-left", "forward-right")
 STILL_SPEED = 40.0  # mm/s
@@ -48,12 +51,12 @@ def name_cells(centres: list[tuple[float, float]]) -> tuple[str, float]:
     return label, counts[label] / len(centres)
 
 
-def name_outcome(translational: float, rotational_deg: float, wheelbase: float = 0.33) -> str:
+def name_outcome(translational: float, rotational_deg: float, wheelbase: float = RobotSpec().wheelbase) -> str:
     """Name an outcome from its mean measured velocities (mm/s and deg/s)."""
     half = math.radians(rotational_deg) * wheelbase * 1000.0 / 2
     return name_command(translational + half, translational - half)
 
 
-def name_centroid(centroid_physical: np.ndarray, wheelbase: float = 0.33) -> str:
+def name_centroid(centroid_physical: np.ndarray, wheelbase: float = RobotSpec().wheelbase) -> str:
     """Name a centroid (L, 5) in physical units from its translational and rotational velocity."""
     return name_outcome(float(centroid_physical[:, 3].mean()), float(centroid_physical[:, 4].mean()), wheelbase)

@@ -18,10 +18,10 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import stats
 
-from .checks import check_choice, check_float, check_int
+from .checks import TIE_TOL, Seed, check_alpha, check_choice, check_int, check_random_state
+from .controllers import CONTROLLERS
 
 TESTS = ("randomization", "gtest")
-TIE_TOL = 1e-12
 
 
 @dataclass(frozen=True)
@@ -35,7 +35,7 @@ class CentroidTests:
 
     def signs(self, alpha: float) -> np.ndarray:
         """'+', '-' or '0' per (controller, centroid): the sign of d where p < alpha."""
-        alpha = check_float("alpha", alpha, 0.0, 1.0, open_lo=True, open_hi=True)
+        alpha = check_alpha(alpha)
         out = np.full(self.d.shape, "0", dtype="<U1")
         sig = self.p < alpha
         out[sig & (self.d > 0)] = "+"
@@ -70,7 +70,7 @@ def test_centroids(
     controller: np.ndarray,
     test: str = "randomization",
     randomizations: int = 5000,
-    seed: int | np.random.Generator = 0,
+    seed: Seed = 0,
 ) -> CentroidTests:
     """Test every centroid against every controller present in ``controller``.
 
@@ -78,12 +78,12 @@ def test_centroids(
     """
     test = check_choice("test", test, TESTS)
     R = check_int("randomizations", randomizations, 1, 10_000_000)
-    names = tuple(c for c in ("wheels", "null", "open_space") if np.any(controller == c))
+    names = tuple(c for c in CONTROLLERS if np.any(controller == c))
     d = np.stack([_d(controller == c, n) for c in names])
     if test == "gtest":
         p = np.stack([_gtest(controller == c, n) for c in names])
         return CentroidTests(names, d, p, test)
-    rng = np.random.default_rng(seed)
+    rng = check_random_state(seed)
     exceed = np.zeros_like(d)
     done = 0
     while done < R:  # in batches, to bound memory
@@ -114,15 +114,15 @@ def null_rejection_rate(
     alpha: float = 0.01,
     shuffles: int = 200,
     randomizations: int = 1000,
-    seed: int | np.random.Generator = 0,
+    seed: Seed = 0,
 ) -> float:
     """How often ``test`` calls a centroid distinctive when nothing is: the controller labels
     are shuffled among the experiences ``shuffles`` times, and the share of all (controller,
     centroid) tests with p < alpha is returned. A valid test gives about ``alpha``.
     """
-    alpha = check_float("alpha", alpha, 0.0, 1.0, open_lo=True, open_hi=True)
+    alpha = check_alpha(alpha)
     shuffles = check_int("shuffles", shuffles, 1, 100_000)
-    rng = np.random.default_rng(seed)
+    rng = check_random_state(seed)
     rejected = total = 0
     for _ in range(shuffles):
         res = test_centroids(n, rng.permutation(controller), test, randomizations, rng)

@@ -3,7 +3,9 @@
 ``Pipeline(es).run(Config(...))`` goes from an experience set to its discrete actions. Every
 stage is cached on the configuration fields it depends on, so changing alpha or the correction
 recomputes only the final selection, changing the grid reruns only the grid tests, and changing
-k reuses the L-sequences. This is the only place in the package that caches.
+k reuses the L-sequences. This is the only place in the package that caches. It computes
+nothing itself: each stage calls the module of its step (docs/architecture.md), and the
+records it passes on are ``Sequences``, ``Tokens`` and, in the end, ``Result``.
 
 Stages and the fields they depend on:
 
@@ -16,7 +18,7 @@ Stages and the fields they depend on:
 | distinctive experiences | 2.3 | tokens + experience_alpha |
 | grid tests, per centroid | 2.4 | + grid, randomizations |
 | their null draws, shared | 2.4 | seed, randomizations |
-| actions | 2.4 | + alpha, correction |
+| actions (``actions.select_actions``, not cached: it is quick) | 2.4 | + alpha, correction |
 """
 
 from __future__ import annotations
@@ -32,8 +34,11 @@ from . import alphabet as alph
 from . import distinctive_experiences as dexp
 from . import lsequences as lseq
 from . import naming, outcomes
-from .checks import DiscreteActionsError, check_choice, check_int
-from .experiences import ExperienceSet
+from .checks import DiscreteActionsError, Seed, check_alpha, check_choice, check_int, check_random_state
+from .experiences import PARAM_RANGE, ExperienceSet
+from .lsequences import Sequences
+
+__all__ = ["STAGES", "Config", "Pipeline", "Result", "Sequences", "Tokens"]
 
 
 @dataclass(frozen=True)
@@ -68,8 +73,8 @@ class Config:
         check_choice("engine", self.engine, alph.ENGINES)
         check_choice("test", self.test, outcomes.TESTS)
         check_choice("screen", self.screen, SCREENS)
-        act.check_alpha(self.alpha, "alpha")
-        act.check_alpha(self.experience_alpha, "experience_alpha")
+        check_alpha(self.alpha, "alpha")
+        check_alpha(self.experience_alpha, "experience_alpha")
         check_int("grid", self.grid, 1, 50)
         check_choice("correction", self.correction, act.CORRECTIONS)
         check_int("seed", self.seed, 0)
@@ -94,30 +99,13 @@ STAGES = {
 
 
 @dataclass(frozen=True)
-class Cell:
-    r: tuple[float, float]
-    l: tuple[float, float]
-    p_value: float
-    name: str  # the motion its centre command would be named
+class Tokens:
+    """Every experience written in the alphabet (paper 2.2): the centroid ``labels`` of its
+    windows, the experience that ``owner``s each window, and the window ``counts`` (n, k)."""
 
-
-@dataclass(frozen=True)
-class Action:
-    """A discrete action: the cells of one controller's parameter space that lead to an outcome."""
-
-    controller: str
-    centroid: int
-    p_value: float  # of D, after the correction
-    D: float
-    n_experiences: int
-    cells: tuple[Cell, ...]
-    label: str  # majority motion name of its cells' centres
-    purity: float  # share of its cells with that name
-    outcome_label: str  # named from the centroid's measured velocities
-
-    @property
-    def agree(self) -> bool:
-        return self.label == self.outcome_label
+    labels: np.ndarray  # (n_windows,) int
+    owner: np.ndarray  # (n_windows,) int, experience index
+    counts: np.ndarray  # (n_experiences, k) int
 
 
 @dataclass(frozen=True)
@@ -130,17 +118,32 @@ class Result:
     centroid_tests: outcomes.CentroidTests
     signs: np.ndarray  # (n_controllers, k) '+', '-', '0'
     window_counts: np.ndarray  # (n_experiences, k)
+    window_labels: np.ndarray  # (n_windows,) the centroid of every window (``Tokens.labels``)
+    window_owner: np.ndarray  # (n_windows,) the experience of every window (``Tokens.owner``)
     distinctive: dexp.Distinctive
     grid: act.Grid
     wheels: np.ndarray  # indices of the wheels experiences
     tests: dict[int, act.ActionTest]  # per screened centroid
     kl_p_adjusted: dict[int, float]
-    actions: tuple[Action, ...]
+    actions: tuple[act.Action, ...]
     notes: tuple[str, ...] = field(default=())
 
     @property
     def outcome_labels(self) -> list[str]:
+        """The motion each centroid's measured velocities show (``naming.name_centroid``)."""
         return [naming.name_centroid(c) for c in self.centroids_physical]
+
+    def check_data(self, es: ExperienceSet) -> ExperienceSet:
+        """``es`` if it can be the experience set this result was found in (its experiences
+        and controllers match); a clear error otherwise (a figure or model would mix two sets)."""
+        if not isinstance(es, ExperienceSet):
+            raise DiscreteActionsError(f"es must be an ExperienceSet, got {type(es).__name__}")
+        if es.n != len(self.window_counts) or not np.array_equal(es.indices("wheels"), self.wheels):
+            raise DiscreteActionsError(
+                f"es must be the experience set of this result ({len(self.window_counts)} experiences, "
+                f"{len(self.wheels)} wheels runs), got one with {es.n} experiences"
+            )
+        return es
 
 
 class Pipeline:
@@ -171,9 +174,9 @@ class Pipeline:
         other.timings = self.timings
         return other
 
-    def shuffled(self, seed: int | np.random.Generator = 0) -> Pipeline:
+    def shuffled(self, seed: Seed = 0) -> Pipeline:
         """``with_params`` with the wheels parameters permuted among the wheels experiences."""
-        rng = np.random.default_rng(seed)
+        rng = check_random_state(seed)
         params = self.es.params.copy()
         w = self.es.indices("wheels")
         params[w] = params[rng.permutation(w)]
@@ -215,43 +218,49 @@ class Pipeline:
         return cfg
 
     # -- stages -------------------------------------------------------------------------------
-    def sequences(self, cfg: Config):
+    # Each stage draws from its own stream, SeedSequence([seed, stage number]), so changing one
+    # stage's use of randomness never shifts another's.
+    def sequences(self, cfg: Config) -> Sequences:
+        """The M sampled L-sequences and their scaler (paper 2.2)."""
         seed = np.random.SeedSequence([cfg.seed, 0])
-        return self._cached("sequences", cfg, lambda: lseq.sample(self.es, cfg.L, cfg.M, np.random.default_rng(seed)))
+        return self._cached("sequences", cfg, lambda: lseq.sample(self.es, cfg.L, cfg.M, seed))
 
     def alphabet(self, cfg: Config) -> alph.Alphabet:
+        """The k centroids of a DTW k-means clustering of the L-sequences (paper 2.2)."""
+
         def compute():
-            X, _, _ = self.sequences(cfg)
-            return alph.fit(X, cfg.k, cfg.band, cfg.seed, cfg.max_iter, cfg.engine)
+            return alph.fit(self.sequences(cfg).X, cfg.k, cfg.band, cfg.seed, cfg.max_iter, cfg.engine)
 
         return self._cached("alphabet", cfg, compute)
 
-    def tokens(self, cfg: Config) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(labels of every window, the experience of each window, window counts (n, k))."""
+    def tokens(self, cfg: Config) -> Tokens:
+        """Every experience cut into windows and each window labelled by its nearest centroid."""
 
         def compute():
-            _, _, scaler = self.sequences(cfg)
-            windows, owner = lseq.tile(self.es, scaler, cfg.stride)
+            windows, owner = lseq.tile(self.es, self.sequences(cfg).scaler, cfg.stride)
             labels = alph.tokenize(windows, self.alphabet(cfg))
-            return labels, owner, outcomes.counts(labels, owner, self.es.n, cfg.k)
+            return Tokens(labels, owner, outcomes.counts(labels, owner, self.es.n, cfg.k))
 
         return self._cached("tokens", cfg, compute)
 
     def centroid_tests(self, cfg: Config) -> outcomes.CentroidTests:
+        """Which centroids each controller causes or avoids (paper 2.2)."""
         seed = np.random.SeedSequence([cfg.seed, 1])
         return self._cached(
             "centroid_tests",
             cfg,
             lambda: outcomes.test_centroids(
-                self.tokens(cfg)[2], self.es.controller, cfg.test, cfg.randomizations, np.random.default_rng(seed)
+                self.tokens(cfg).counts, self.es.controller, cfg.test, cfg.randomizations, seed
             ),
         )
 
     def distinctive(self, cfg: Config) -> dexp.Distinctive:
-        return self._cached("distinctive", cfg, lambda: dexp.select(self.tokens(cfg)[2], cfg.experience_alpha))
+        """The experiences in which each outcome occurs more than by chance (paper 2.3)."""
+        return self._cached("distinctive", cfg, lambda: dexp.select(self.tokens(cfg).counts, cfg.experience_alpha))
 
     def grid(self, cfg: Config) -> act.Grid:
-        lo, hi = self.es.meta.get("param_range", [-100.0, 200.0])
+        """The G x G grid over the range the wheels parameters were drawn from."""
+        lo, hi = self.es.meta.get("param_range", PARAM_RANGE)
         return act.Grid(cfg.grid, float(lo), float(hi))
 
     def grid_test(self, cfg: Config, centroid: int) -> act.ActionTest:
@@ -295,65 +304,27 @@ class Pipeline:
         """Run (or fetch from the cache) every stage for ``cfg`` and select the actions."""
         cfg = self.check(cfg or Config())
         alphabet = self.alphabet(cfg)
-        _, _, scaler = self.sequences(cfg)
-        physical = scaler.unscale(alphabet.centroids)
+        physical = self.sequences(cfg).scaler.unscale(alphabet.centroids)
         ct = self.centroid_tests(cfg)
-        signs = ct.signs(cfg.alpha)
         grid = self.grid(cfg)
-        notes: list[str] = []
+        tokens = self.tokens(cfg)
         tests = {int(c): self.grid_test(cfg, int(c)) for c in self.screened(cfg, ct)}
-        for c, t in tests.items():
-            if t.m == 0:
-                notes.append(f"centroid {c}: no distinctive wheels experience, so nothing to test")
-        testable = [c for c, t in tests.items() if t.m > 0]
-        adjusted = dict(zip(testable, act.adjust(np.array([tests[c].p_value for c in testable]), cfg.correction)))
-
-        found = []
-        for c in testable:
-            t = tests[c]
-            if adjusted[c] >= cfg.alpha:
-                continue
-            nonempty = np.flatnonzero(t.N_c > 0)
-            cell_adj = act.adjust(t.cell_p[nonempty], cfg.correction)
-            keep = cell_adj < cfg.alpha
-            sig = nonempty[keep][np.argsort(cell_adj[keep], kind="stable")]  # most significant first
-            if len(sig) == 0:
-                notes.append(f"centroid {c}: D is significant (p = {adjusted[c]:.3g}) but no single cell is")
-                continue
-            adj_of = dict(zip(nonempty.tolist(), cell_adj.tolist()))
-            cells = []
-            for cell in sig:
-                rb, lb = grid.bounds(cell)
-                cells.append(Cell(rb, lb, float(adj_of[int(cell)]), naming.name_command(*grid.centre(cell))))
-            label, purity = naming.name_cells([grid.centre(cell) for cell in sig])
-            found.append(
-                Action(
-                    controller="wheels",
-                    centroid=c,
-                    p_value=float(adjusted[c]),
-                    D=t.D,
-                    n_experiences=t.m,
-                    cells=tuple(cells),
-                    label=label,
-                    purity=purity,
-                    outcome_label=naming.name_centroid(physical[c]),
-                )
-            )
-        if not found:
-            notes.append("no significant discrete action at these settings")
-        found.sort(key=lambda a: (a.p_value, a.centroid))
+        outcome_labels = [naming.name_centroid(c) for c in physical]
+        chosen = act.select_actions(tests, grid, outcome_labels, cfg.alpha, cfg.correction)
         return Result(
             config=cfg,
             alphabet=alphabet,
             centroids_physical=physical,
             centroid_tests=ct,
-            signs=signs,
-            window_counts=self.tokens(cfg)[2],
+            signs=ct.signs(cfg.alpha),
+            window_counts=tokens.counts,
+            window_labels=tokens.labels,
+            window_owner=tokens.owner,
             distinctive=self.distinctive(cfg),
             grid=grid,
             wheels=self.es.indices("wheels"),
             tests=tests,
-            kl_p_adjusted={int(c): float(p) for c, p in adjusted.items()},
-            actions=tuple(found),
-            notes=tuple(notes),
+            kl_p_adjusted=chosen.kl_p_adjusted,
+            actions=chosen.actions,
+            notes=chosen.notes,
         )

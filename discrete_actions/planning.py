@@ -27,16 +27,24 @@ from __future__ import annotations
 import heapq
 import json
 import math
+import os
 from dataclasses import asdict, dataclass, field, replace
+from pathlib import Path
 
 import numpy as np
 
 from . import lsequences as lseq
-from .checks import DiscreteActionsError, check_choice, check_float, check_int
+from .checks import DiscreteActionsError, Seed, check_choice, check_float, check_int, check_random_state
+from .experiences import PARAM_RANGE, ExperienceSet
 from .pipeline import Config, Pipeline, Result
 from .robot import DT, RobotSpec, Simulator
+from .world import PenSpec
 
 ACTION_SETS = ("learned", "random", "handcoded")
+# The trials' geometry and timing: the one home of each (the CLI, the panel and the plots use them).
+GOAL_RADIUS = 0.3  # m, the goal disc the robot's centre must enter
+STEP = 1.0  # s each planned action is held
+TIME_LIMIT = 60.0  # s of robot time per trial
 # The robot replans after a step that ends farther from its prediction than REPLAN_OFF (m) or
 # half the step's predicted reach, whichever is more, or that turned REPLAN_TURN differently.
 REPLAN_OFF = 0.05
@@ -65,10 +73,11 @@ class ActionModel:
         )
 
 
-def models_from_result(result: Result, pipe: Pipeline) -> list[ActionModel]:
-    """An ``ActionModel`` for every action of ``result`` (see the module docstring)."""
-    es, cfg = pipe.es, result.config
-    labels, owner, _ = pipe.tokens(cfg)
+def models_from_result(result: Result, es: ExperienceSet) -> list[ActionModel]:
+    """An ``ActionModel`` for every action of ``result``, its effects measured in ``es``, the
+    experience set the result was found in (see the module docstring)."""
+    es, cfg = result.check_data(es), result.config
+    labels, owner = result.window_labels, result.window_owner
     starts = np.concatenate(lseq.tiling_starts(es, cfg.L, cfg.stride))
     names = [a.label for a in result.actions]
     cell_of = result.grid.cell_of(es.params[result.wheels])
@@ -78,9 +87,8 @@ def models_from_result(result: Result, pipe: Pipeline) -> list[ActionModel]:
         cells = [result.grid.cell_of(np.array([[sum(c.r) / 2, sum(c.l) / 2]]))[0] for c in a.cells]
         best = max(cells, key=lambda c: test.rate[c])  # max() keeps the first (most significant) of ties
         command = result.grid.centre(best)
-        # The effect of the command the planner will send: runs commanded in the best cell only.
-        # Averaging over all the action's cells measured a neighbouring command's effect (a
-        # forward action's turn rate off by 9 deg/s on one seed).
+        # The effect of the command the planner will send: runs commanded in its cell only
+        # (docs/method.md, "Planning with the learned actions").
         chosen = result.distinctive.selected[result.wheels, a.centroid] & (cell_of == best)
         per_run = []
         for e in result.wheels[chosen]:
@@ -137,8 +145,8 @@ class World:
     """What the planner knows: the pen's size, how close to a wall the robot's centre may go,
     and the places where the robot has bumped into something (learned while driving)."""
 
-    size: float = 5.0
-    margin: float = 0.33  # about the robot's half diagonal
+    size: float = PenSpec().size
+    margin: float = 0.33  # m, about the robot's half diagonal (not its wheelbase)
     bumps: tuple[tuple[float, float], ...] = ()
     bump_radius: float = 0.35  # how close to a bump the robot's centre may go
 
@@ -165,7 +173,7 @@ def plan(
     goal: tuple[float, float],
     radius: float,
     world: World,
-    step: float = 1.0,
+    step: float = STEP,
     max_expansions: int = 50_000,
 ) -> list[int] | None:
     """A* over sequences of actions held ``step`` s each: the fastest predicted way into the goal
@@ -182,9 +190,8 @@ def plan(
     if h(start[0], start[1]) == 0:
         return []
     # An action's arc is the same in the robot's frame wherever the robot stands: one rigid
-    # motion per action (to the step's middle and end), turned by the heading at each node.
-    # This is predict() without its trigonometry per action and node (planning was 95% of the
-    # time of a trial).
+    # motion per action (to the step's middle and end), turned by the heading at each node, so
+    # predict()'s trigonometry runs once per action, not once per action and node.
     origin = (0.0, 0.0, 0.0)
     moves = [(*predict(origin, m, step / 2)[:2], *predict(origin, m, step)) for m in models]
     frontier = [(h(start[0], start[1]), 0, 0.0, start, ())]
@@ -238,10 +245,10 @@ def run_trial(
     action_set: str,
     models: list[ActionModel],
     goal: tuple[float, float],
-    radius: float = 0.3,
-    step: float = 1.0,
-    time_limit: float = 60.0,
-    seed: int = 0,
+    radius: float = GOAL_RADIUS,
+    step: float = STEP,
+    time_limit: float = TIME_LIMIT,
+    seed: Seed = 0,
 ) -> Trial:
     """Drive ``sim`` from where it stands to the goal disc with ``action_set``."""
     action_set = check_choice("action_set", action_set, ACTION_SETS)
@@ -249,14 +256,14 @@ def run_trial(
     check_goal(goal, radius, world)
     if action_set != "random" and not models:
         raise DiscreteActionsError(f"the {action_set} action set is empty: no actions to plan with")
-    rng = np.random.default_rng(seed)
+    rng = check_random_state(seed)
     poses = [tuple(sim.pose)]
     t, replans, queue = 0.0, 0, []
     half = sim.robot.length / 2
     while t < time_limit - 1e-9:
         pose = tuple(sim.pose)
         if action_set == "random":
-            r, l = rng.uniform(-100, 200, 2)  # noqa: E741
+            r, l = rng.uniform(*PARAM_RANGE, 2)  # noqa: E741 -- the range the robot explored
             if _drive(sim, r, l, step, goal, radius, poses):
                 return Trial(True, len(poses) * DT, 0, np.array(poses))
             t += step
@@ -308,11 +315,11 @@ class Task:
     goal: tuple[float, float]
 
 
-def tasks(n: int, seed: int = 0, radius: float = 0.3, min_distance: float = 1.5) -> list[Task]:
+def tasks(n: int, seed: Seed = 0, radius: float = GOAL_RADIUS, min_distance: float = 1.5) -> list[Task]:
     """``n`` tasks: each its own pen layout, a free start pose and a goal at least
     ``min_distance`` m away whose disc touches no object (the same for every action set)."""
     n = check_int("trials", n, 1, 10_000)
-    rng = np.random.default_rng(seed)
+    rng = check_random_state(seed)
     out = []
     for k in range(n):
         sim = Simulator(seed=int(rng.integers(0, 2**31)))
@@ -333,9 +340,9 @@ def tasks(n: int, seed: int = 0, radius: float = 0.3, min_distance: float = 1.5)
 def evaluate(
     action_sets: dict[str, list[ActionModel]],
     trials: list[Task],
-    radius: float = 0.3,
-    step: float = 1.0,
-    time_limit: float = 60.0,
+    radius: float = GOAL_RADIUS,
+    step: float = STEP,
+    time_limit: float = TIME_LIMIT,
 ) -> dict[str, list[Trial]]:
     """Every action set on every task; ``random`` ignores its (empty) models."""
     radius = check_float("radius", radius, 0.05, 2.0)
@@ -372,4 +379,67 @@ def learned_models(pipe: Pipeline, cfg: Config | None = None) -> list[ActionMode
     result = pipe.run(cfg or Config())
     if not result.actions:
         raise DiscreteActionsError("the method found no significant action at these settings: nothing to plan with")
-    return models_from_result(result, pipe)
+    return models_from_result(result, pipe.es)
+
+
+def action_sets(learned: list[ActionModel]) -> dict[str, list[ActionModel]]:
+    """The three action sets compared: the ``learned`` models, ``random`` commands (no models)
+    and the ``handcoded`` baseline."""
+    return {"learned": learned, "random": [], "handcoded": handcoded_models()}
+
+
+def goal_range(world: World | None = None, radius: float = GOAL_RADIUS) -> tuple[float, float]:
+    """(lowest, highest) goal centre coordinate whose disc the robot's centre can reach in
+    ``world`` (the default pen): the margin from the walls, plus the disc's radius."""
+    world = world or World()
+    return world.margin + radius, world.size - world.margin - radius
+
+
+def summary_text(table: dict[str, dict]) -> str:
+    """``summary``'s table as lines of text, one per action set (the ``plan`` command prints
+    it, notebook 09 shows it)."""
+    lines = []
+    for name, row in table.items():
+        mean = "-" if row["mean_time_to_goal"] is None else f"{row['mean_time_to_goal']:.1f} s"
+        lines.append(
+            f"{name:10s} reached {row['success_rate']:4.0%} of goals, mean time {mean:>7s}, "
+            f"{row['mean_replans']:.1f} plans per task"
+        )
+    return "\n".join(lines)
+
+
+def write(
+    out: str | os.PathLike,
+    learned: list[ActionModel],
+    trials: list[Task],
+    results: dict[str, list[Trial]],
+    *,
+    seed: int,
+    time_limit: float = TIME_LIMIT,
+    radius: float = GOAL_RADIUS,
+    step: float = STEP,
+    data: str = "shipped",
+) -> list[Path]:
+    """Write what the ``plan`` command reports into the folder ``out`` (created if needed):
+    plan.json (how the ``trials`` were made and run, and the ``summary`` table of ``results``),
+    models.json (the ``learned`` models) and plan.png (the first tasks' paths). Every file is
+    written atomically."""
+    import matplotlib.pyplot as plt
+
+    from . import plots
+    from .files import write_text
+    from .report import save_figure
+
+    out = Path(out)
+    if out.exists() and not out.is_dir():
+        raise DiscreteActionsError(f"out {str(out)!r} exists and is not a directory")
+    out.mkdir(parents=True, exist_ok=True)
+    doc = {"trials": len(trials), "seed": seed, "time_limit": time_limit, "goal_radius": radius, "step": step,
+           "data": data, "results": summary(results)}  # fmt: skip
+    paths = [write_text(out / "plan.json", json.dumps(doc, indent=2) + "\n")]
+    paths.append(write_text(out / "models.json", models_to_json(learned)))
+    fig = plots.planned_paths(trials, results)
+    save_figure(fig, out / "plan.png")
+    plt.close(fig)
+    paths.append(out / "plan.png")
+    return paths

@@ -1,7 +1,11 @@
-"""Plotting verbs for the notebooks: the pen, trajectories, sensor traces, an animation.
+"""Pictures of the robot, its world and its runs: the pen, trajectories, sensor traces, the
+recorded experiences and their commands, planned paths, an animation (paper 2.1, 3.1).
 
-Plotting chores live here so that a notebook cell shows the idea in a line or two. Colours come
-from the Okabe-Ito palette, which colour-blind readers can tell apart.
+The split with ``figures``: this module draws what the robot did and where (the simulator and
+the data it recorded, before any method step); ``figures`` draws the method, its steps and what
+it found. Every public function returns the matplotlib ``Figure`` (``animate_run`` an animation)
+and takes an ``ax`` when it draws a single panel, so a notebook can place it in a larger figure.
+Colours come from the Okabe-Ito palette, which colour-blind readers can tell apart.
 """
 
 from __future__ import annotations
@@ -15,16 +19,40 @@ import pymunk
 from matplotlib import animation
 from matplotlib.patches import Circle, Polygon
 
+from .experiences import PARAM_RANGE, ExperienceSet
 from .robot import CHANNEL_UNITS, CHANNELS, DT, Simulator
 
 OKABE_ITO = (
     "#E69F00", "#56B4E9", "#009E73", "#F0E442", "#0072B2", "#D55E00", "#CC79A7", "#000000",
 )  # fmt: skip
+MARKERS = ("o", "s", "^", "D", "v", "P", "X", "*", "<", ">", "h", "p")  # shapes that tell the colours apart too
 CONTROLLER_COLOURS = {"wheels": "#0072B2", "null": "#999999", "open_space": "#D55E00"}
 
 
+def pen(sim: Simulator, ax: plt.Axes | None = None, robot: bool = True, title: str | None = None) -> plt.Figure:
+    """The pen of ``sim``: walls, the objects at their current places and (optionally) the robot."""
+    fig, ax = axes_or_new(ax, (5.0, 5.0))
+    draw_pen(ax, sim, robot)
+    if title is not None:
+        ax.set_title(title)
+    return fig
+
+
+def axes_or_new(
+    ax: plt.Axes | None, size: tuple[float, float], dpi: float | None = None
+) -> tuple[plt.Figure, plt.Axes]:
+    """``ax``'s figure and ``ax``, or a new figure of ``size`` inches with one axes (how every
+    one-panel picture of ``plots`` and ``figures`` takes its ``ax``)."""
+    if ax is not None:
+        return ax.figure, ax
+    fig, ax = plt.subplots(figsize=size, dpi=dpi)
+    return fig, ax
+
+
 def draw_pen(ax: plt.Axes, sim: Simulator, robot: bool = True) -> list:
-    """Draw the walls, the objects at their current places and (optionally) the robot."""
+    """Draw the walls, the objects at their current places and (optionally) the robot on
+    ``ax``; returns the objects' patches (``animate_run`` moves them). A building block: the
+    picture itself is ``pen``."""
     s = sim.pen.size
     ax.plot([0, s, s, 0, 0], [0, 0, s, s, 0], color="black", lw=2)
     artists = []
@@ -46,7 +74,7 @@ def draw_pen(ax: plt.Axes, sim: Simulator, robot: bool = True) -> list:
 
 
 def draw_robot(ax: plt.Axes, pose: Sequence[float], sim: Simulator, color: str = "#0072B2") -> Polygon:
-    """The robot's 500 x 400 mm body at ``pose`` with a notch marking its front."""
+    """Draw the robot's body at ``pose`` on ``ax``, a notch marking its front; returns its patch."""
     patch = Polygon(_robot_outline(pose, sim), closed=True, facecolor=color, edgecolor="black", alpha=0.8)
     ax.add_patch(patch)
     return patch
@@ -71,10 +99,9 @@ def _shape_patch(ax: plt.Axes, shape: pymunk.Shape, **style):
 
 def trajectories(
     sim: Simulator, poses: Sequence[np.ndarray], labels: Sequence[str], ax: plt.Axes | None = None
-) -> plt.Axes:
-    """Draw the pen of ``sim`` and one path per pose array (n x 3), start marked by a dot."""
-    if ax is None:
-        _, ax = plt.subplots(figsize=(5.5, 5.5))
+) -> plt.Figure:
+    """The pen of ``sim`` and one path per pose array (n x 3), start marked by a dot."""
+    fig, ax = axes_or_new(ax, (5.5, 5.5))
     draw_pen(ax, sim, robot=False)
     for i, (pose, label) in enumerate(zip(poses, labels)):
         colour = OKABE_ITO[i % len(OKABE_ITO)]
@@ -83,7 +110,7 @@ def trajectories(
         draw_robot(ax, pose[-1], sim, color=colour)
     ax.legend(loc="upper left", fontsize=8, framealpha=0.9)
     ax.set_title("Where the robot went")
-    return ax
+    return fig
 
 
 def traces(samples: np.ndarray, title: str = "Sensor traces", sonar: np.ndarray | None = None) -> plt.Figure:
@@ -139,7 +166,7 @@ def animate_run(sim: Simulator, r: float, l: float, seconds: float = 8.0, every:
     return animation.FuncAnimation(fig, update, frames=len(frames), interval=every * DT * 1000, blit=False)
 
 
-def experience(es, i: int) -> plt.Figure:
+def experience(es: ExperienceSet, i: int) -> plt.Figure:
     """Experience ``i`` of a recorded set: where the robot went (in a pen drawn without its
     objects, which moved during collection) and its four velocity channels against time."""
     e = es.experience(i)
@@ -164,9 +191,9 @@ def experience(es, i: int) -> plt.Figure:
     return fig
 
 
-def velocity_panels(fig: plt.Figure, samples: np.ndarray, dt: float = DT) -> None:
-    """The right half of a run picture: wheel speeds above, translational and rotational
-    velocity below, against time (notebook 01's panel, notebook 02's experiences)."""
+def velocity_panels(fig: plt.Figure, samples: np.ndarray, dt: float = DT) -> plt.Figure:
+    """Add the right half of a run picture to ``fig``: wheel speeds above, translational and
+    rotational velocity below, against time (notebook 01's panel, notebook 02's experiences)."""
     t = np.arange(len(samples)) * dt
     rows = (
         ("right and left wheel speed (mm/s)", (1, 2), ("right", "left"), (0.42, 0.57, 0.55, 0.33)),
@@ -183,48 +210,12 @@ def velocity_panels(fig: plt.Figure, samples: np.ndarray, dt: float = DT) -> Non
         if k == 0:
             a.tick_params(labelbottom=False)
     a.set_xlabel("time (s)")
-
-
-def dtw_alignment(x: np.ndarray, y: np.ndarray, band: int | None = None, channel: int = 3,
-                  names: tuple[str, str] = ("x", "y")) -> plt.Figure:  # fmt: skip
-    """How DTW matches two windows (L, d): the two series of one ``channel`` with the matched
-    samples joined (left) and the warping path over the cost matrix (right). The path is
-    DTW path over all channels (``dtw.path``, as tslearn's), with a Sakoe-Chiba ``band`` if given."""
-    from . import dtw
-
-    path, dist = dtw.path(x, y, band)
-    euclid = float(np.linalg.norm(x - y))
-    fig, (left, right) = plt.subplots(1, 2, figsize=(11, 3.8), dpi=80, gridspec_kw={"width_ratios": [2.2, 1]})
-    t = np.arange(len(x))
-    gap = 1.2 * (np.ptp(np.r_[x[:, channel], y[:, channel]]) or 1.0)
-    for i, j in path[:: max(1, len(path) // 60)]:
-        left.plot([i, j], [x[i, channel] + gap, y[j, channel]], color="#bbbbbb", lw=0.7, zorder=1)
-    left.plot(t, x[:, channel] + gap, color="#0072B2", lw=2, label=f"{names[0]} (raised by {gap:.2g})")
-    left.plot(t, y[:, channel], color="#D55E00", lw=2, label=names[1])
-    left.set_xlabel("sample (10 ms each)")
-    left.set_ylabel(f"{CHANNELS[channel].replace('_', ' ')} (scaled)")
-    left.legend(fontsize=8, loc="upper left")
-    left.set_title(f"DTW = {dist:.2f}, Euclidean = {euclid:.2f}  (grey: matched samples)", fontsize=10)
-    cost = ((x[:, None, :] - y[None, :, :]) ** 2).sum(axis=-1)
-    right.imshow(cost, origin="lower", cmap="Greys", aspect="equal")
-    p = np.array(path)
-    right.plot(p[:, 1], p[:, 0], color="#D55E00", lw=2)
-    if band is not None:
-        right.plot(t, t + band, color="#56B4E9", ls="--", lw=1)
-        right.plot(t, t - band, color="#56B4E9", ls="--", lw=1)
-        right.set_xlim(-0.5, len(y) - 0.5)
-        right.set_ylim(-0.5, len(x) - 0.5)
-    right.set_xlabel(f"sample of {names[1]}")
-    right.set_ylabel(f"sample of {names[0]}")
-    right.set_title("warping path over the cost matrix" + ("" if band is None else f" (band {band})"), fontsize=10)
-    fig.tight_layout()
     return fig
 
 
-def all_paths(es, ax: plt.Axes | None = None) -> plt.Axes:
+def all_paths(es: ExperienceSet, ax: plt.Axes | None = None) -> plt.Figure:
     """Every experience's path in the pen, coloured by controller (true poses, for plots only)."""
-    if ax is None:
-        _, ax = plt.subplots(figsize=(5.5, 5.5), dpi=80)
+    fig, ax = axes_or_new(ax, (5.5, 5.5), dpi=80)
     s = float(es.meta.get("pen", {}).get("size", 5.0))
     ax.plot([0, s, s, 0, 0], [0, 0, s, s, 0], color="black", lw=2)
     seen = set()
@@ -241,43 +232,39 @@ def all_paths(es, ax: plt.Axes | None = None) -> plt.Axes:
     ax.set_ylabel("y (m)")
     ax.legend(fontsize=8, loc="upper left", framealpha=0.9)
     ax.set_title(f"Where the robot went in all {es.n} experiences")
-    return ax
+    return fig
 
 
-PIPELINE_STEPS = (
-    ("experiences", "120 runs of 3 controllers,\nsensors every 10 ms", "01-02"),
-    ("L-sequences", "M windows of L samples,\nscaled channels", "04"),
-    ("alphabet", "DTW k-means:\nk centroids", "03-04"),
-    ("distinctive\noutcomes", "p(C | P) vs p(C | not P)", "05"),
-    ("distinctive\nexperiences", "runs where C is\nover-represented", "06"),
-    ("discrete\nactions", "grid of (r, l), KL test,\nsignificant cells", "07"),
-)
+def parameters(es: ExperienceSet, ax: plt.Axes | None = None) -> plt.Figure:
+    """The wheels commands the robot drew, (l, r) as in Figure 1, marked by the name a person
+    would give each command (the ground truth the method never sees)."""
+    from .naming import MOTIONS, name_command
 
-
-def pipeline_diagram() -> plt.Figure:
-    """The method as one picture: its steps left to right, with the notebook of each."""
-    fig, ax = plt.subplots(figsize=(12, 2.6), dpi=80)
-    n = len(PIPELINE_STEPS)
-    for i, (name, what, nb) in enumerate(PIPELINE_STEPS):
-        x = i * 2.0
-        ax.add_patch(plt.Rectangle((x, 0.9), 1.6, 1.0, facecolor=OKABE_ITO[i % 7], alpha=0.35, edgecolor="black"))
-        ax.text(x + 0.8, 1.4, name, ha="center", va="center", fontsize=10, fontweight="bold")
-        ax.text(x + 0.8, 0.55, what, ha="center", va="center", fontsize=8)
-        ax.text(x + 0.8, 2.1, f"notebook {nb}", ha="center", va="center", fontsize=8, color="#555555")
-        if i < n - 1:
-            ax.annotate("", xy=(x + 2.0, 1.4), xytext=(x + 1.6, 1.4), arrowprops={"arrowstyle": "->", "lw": 1.5})
-    ax.text(2 * n - 1.1, -0.15, "notebook 08: checked against the simulator's truth and shuffled data",
-            ha="right", fontsize=8, color="#555555")  # fmt: skip
-    ax.set_xlim(-0.2, 2 * n - 0.2)
-    ax.set_ylim(-0.35, 2.4)
-    ax.axis("off")
-    ax.set_title("The method, step by step (the wheels parameters enter only at the last step)")
+    fig, ax = axes_or_new(ax, (6.2, 5.2), dpi=80)
+    w = es.indices("wheels")
+    names = np.array([name_command(r, l) for r, l in es.params[w]])
+    for j, motion in enumerate(MOTIONS):
+        mine = names == motion
+        if np.any(mine):
+            ax.scatter(es.params[w][mine, 1], es.params[w][mine, 0], s=30, color=OKABE_ITO[j], edgecolor="black",
+                       linewidth=0.4, marker=MARKERS[j], label=f"{motion} ({mine.sum()})")  # fmt: skip
+    lo, hi = es.meta.get("param_range", PARAM_RANGE)
+    ax.plot([lo, hi], [lo, hi], ls=":", color="#777777", lw=1)
+    ax.axhline(0, color="#dddddd", lw=0.8, zorder=0)
+    ax.axvline(0, color="#dddddd", lw=0.8, zorder=0)
+    ax.set_aspect("equal")
+    ax.set_xlabel("left wheel speed l (mm/s)")
+    ax.set_ylabel("right wheel speed r (mm/s)")
+    ax.set_title(f"The {len(w)} wheels commands, named by what they should do")
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     return fig
 
 
 def planned_paths(tasks, results: dict, n: int = 4) -> plt.Figure:
     """The first ``n`` tasks: the pen, the goal disc and each action set's path (plan notebook,
     ``plan`` command). A path ends with a square where its trial ended."""
+    from .planning import GOAL_RADIUS
+
     n = min(n, len(tasks))
     fig, axes = plt.subplots(1, n, figsize=(3.6 * n, 3.9), dpi=80, squeeze=False)
     colours = {"learned": "#0072B2", "handcoded": "#009E73", "random": "#D55E00"}
@@ -285,7 +272,7 @@ def planned_paths(tasks, results: dict, n: int = 4) -> plt.Figure:
         task = tasks[k]
         sim = Simulator(seed=task.seed)
         draw_pen(ax, sim, robot=False)
-        ax.add_patch(Circle(task.goal, 0.3, facecolor="#F0E442", edgecolor="black", alpha=0.8, zorder=1))
+        ax.add_patch(Circle(task.goal, GOAL_RADIUS, facecolor="#F0E442", edgecolor="black", alpha=0.8, zorder=1))
         ax.plot(*task.start[:2], "o", color="black", ms=6, zorder=4)
         for name, trials in results.items():
             t = trials[k]

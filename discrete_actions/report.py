@@ -1,4 +1,7 @@
-"""What ``reproduce`` writes: actions.json, the two figures and summary.md."""
+"""Text reports: what ``reproduce`` writes (actions.json, the two figures, summary.md), the
+lines the panels print under a figure, and ``describe``, an experience set in a table (what the
+``summary`` and ``simulate`` commands print, notebook 02 shows).
+"""
 
 from __future__ import annotations
 
@@ -7,9 +10,42 @@ import json
 from dataclasses import asdict
 from pathlib import Path
 
+import numpy as np
+
 from .experiences import ExperienceSet
 from .files import atomic_write, write_text
 from .pipeline import Result
+
+
+def describe(es: ExperienceSet) -> str:
+    """Counts, durations and per-controller mean velocities of ``es``, as Markdown."""
+    lines = [
+        f"Experience set (seed {es.seed}): {es.n} experiences, "
+        f"{es.durations.sum() / 60:.1f} min of robot time, {len(es.samples)} samples every "
+        f"{es.dt * 1000:.0f} ms.",
+        "",
+        "| controller | runs | mean duration (s) | mean abs. translational v (mm/s) "
+        "| mean abs. rotational v (deg/s) | still (%) |",
+        "|---|---|---|---|---|---|",
+    ]
+    for name, count in es.counts().items():
+        if count == 0:
+            continue
+        idx = es.indices(name)
+        rows = np.concatenate([np.arange(es.offsets[i], es.offsets[i + 1]) for i in idx])
+        v = np.abs(es.samples[rows, 3])
+        w = np.abs(es.samples[rows, 4])
+        still = np.mean((v < 20) & (w < 5)) * 100
+        cells = [
+            name,
+            count,
+            f"{es.durations[idx].mean():.1f}",
+            f"{v.mean():.0f}",
+            f"{w.mean():.1f}",
+            f"{still:.0f}",
+        ]
+        lines.append("| " + " | ".join(map(str, cells)) + " |")
+    return "\n".join(lines)
 
 
 def to_dict(result: Result, data: str | None = None) -> dict:

@@ -2,7 +2,7 @@
 
 The paper's robot had no ground truth: nobody measured what each command really did, and
 nobody ran the method on data where the parameters cannot matter. In simulation we can do both
-(METHOD.md section 8):
+(docs/method.md, "Naming (ground truth the paper did not have)"):
 
 - ``measured_motion`` drives a command in an empty pen and names what the robot actually did,
   independently of the sensors the method clustered and of the naming of the command itself;
@@ -11,7 +11,7 @@ nobody ran the method on data where the parameters cannot matter. In simulation 
   really do;
 - ``null_actions`` reruns the parameter analysis with the wheels parameters shuffled among the
   wheels runs, where any action found is a false discovery, for each multiple-comparison
-  correction.
+  correction, and ``real_actions`` counts the actions of the real data beside them.
 """
 
 from __future__ import annotations
@@ -162,3 +162,14 @@ def null_actions(
         for c in corrections:
             found[c][s] = len(null.run(cfg.replace(correction=c)).actions)
     return found
+
+
+def real_actions(
+    pipe: Pipeline, cfg: Config | None = None, corrections: tuple[str, ...] = CORRECTIONS
+) -> dict[str, int]:
+    """Per correction: the number of actions ``pipe``'s own (real) data give at ``cfg``, to set
+    beside ``null_actions``."""
+    cfg = cfg or Config()
+    for c in corrections:
+        check_choice("corrections", c, CORRECTIONS)
+    return {c: len(pipe.run(cfg.replace(correction=c)).actions) for c in corrections}

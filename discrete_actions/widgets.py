@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import html
 import io
+import math
 import os
 import time
 from collections.abc import Callable, Sequence
@@ -31,13 +32,14 @@ import ipywidgets as widgets
 import matplotlib.pyplot as plt
 import numpy as np
 
-from . import dtw, figures, plots, report, settings
+from . import dtw, figures, plots, report, settings, simulation
 from . import lsequences as lseq
+from .actions import CORRECTIONS
 from .checks import DiscreteActionsError
-from .controllers import Wheels
-from .experiences import ExperienceSet, run_experience
+from .experiences import ExperienceSet
+from .outcomes import TESTS
 from .pipeline import Config, Pipeline, Result
-from .robot import Simulator
+from .robot import MAX_WHEEL_SPEED, Simulator
 
 ALPHAS = (0.001, 0.005, 0.01, 0.02, 0.05, 0.1)
 EXPERIENCE_ALPHAS = (0.001, 0.01, 0.05, 0.1, 0.2)
@@ -81,14 +83,14 @@ CONTROLS: dict[str, tuple[Callable, Callable[[object], bool]]] = {
         lambda v: widgets.Dropdown(options=BANDS, value=v, description="DTW band", style=WIDE),
         lambda v: v in dict(BANDS).values(),
     ),
-    "test": (lambda v: _toggle("test", v, ("randomization", "gtest")), lambda v: v in ("randomization", "gtest")),
+    "test": (lambda v: _toggle("test", v, TESTS), lambda v: v in TESTS),
     "alpha": (lambda v: choice_slider("alpha", v, ALPHAS), lambda v: v in ALPHAS),
     "experience_alpha": (
         lambda v: choice_slider("experience alpha", v, EXPERIENCE_ALPHAS),
         lambda v: v in EXPERIENCE_ALPHAS,
     ),
     "grid": (lambda v: int_slider("grid G (G x G cells)", v, 2, 12), lambda v: v in range(2, 13)),
-    "correction": (lambda v: _toggle("correction", v, ("none", "holm", "bh")), lambda v: v in ("none", "holm", "bh")),
+    "correction": (lambda v: _toggle("correction", v, CORRECTIONS), lambda v: v in CORRECTIONS),
 }
 
 
@@ -286,26 +288,21 @@ class MethodPanel(Panel):
 
 
 # -- one panel per notebook ------------------------------------------------------------------
-def robot_run(r: float, l: float, seconds: float = 10.0, seed: int = 0):  # noqa: E741
-    """Run wheels(r, l) for ``seconds`` (10-20) from the start of pen ``seed``: (sim, samples, pose)."""
-    sim = Simulator(seed=seed)
-    samples, _, pose = run_experience(sim, Wheels(r, l), seconds)
-    return sim, samples, pose
-
-
 def robot_panel(seed: int = 0) -> Panel:
-    """Notebook 01. Pick r and l (mm/s, the paper's range [-100, 200] widened to the motors'
-    [-400, 400]) and see the 10 s trajectory and the sensor traces."""
+    """Notebook 01. Pick r and l (mm/s, the paper's range widened to everything the motors
+    accept) and see the 10 s trajectory and the sensor traces."""
+    top = MAX_WHEEL_SPEED
     controls = {
-        "r": slider("right wheel r (mm/s)", 150.0, -400.0, 400.0, 10.0),
-        "l": slider("left wheel l (mm/s)", 50.0, -400.0, 400.0, 10.0),
+        "r": slider("right wheel r (mm/s)", 150.0, -top, top, 10.0),
+        "l": slider("left wheel l (mm/s)", 50.0, -top, top, 10.0),
     }
 
     def draw(v: dict) -> str:
-        sim, samples, pose = robot_run(v["r"], v["l"], seed=seed)
+        run = simulation.wheels_run(v["r"], v["l"], seed=seed)
+        samples = run.samples
         fig = plt.figure(figsize=(11, 4.2), dpi=80)
         ax = fig.add_axes((0.06, 0.12, 0.28, 0.78))
-        plots.trajectories(sim, [pose], [f"r={v['r']:g}, l={v['l']:g}"], ax=ax)
+        plots.trajectories(run.sim, [run.pose], [f"r={v['r']:g}, l={v['l']:g}"], ax=ax)
         plots.velocity_panels(fig, samples)
         _show(fig)
         return (
@@ -328,11 +325,6 @@ def experience_panel(es: ExperienceSet) -> Panel:
     return Panel(controls, draw)
 
 
-def delayed(x: np.ndarray, d: int) -> np.ndarray:
-    """The window ``x`` (L, d) with its motion starting ``d`` samples later (the first sample held)."""
-    return np.concatenate([np.repeat(x[:1], d, axis=0), x[: len(x) - d]])
-
-
 def dtw_panel(es: ExperienceSet, experience: int, other: int, L: int = 50, start: int = 0) -> Panel:
     """Notebook 03. How DTW aligns a window of ``experience`` with the same window delayed, and
     how far it stays from a window of ``other`` (a different motion), as the band changes."""
@@ -346,8 +338,8 @@ def dtw_panel(es: ExperienceSet, experience: int, other: int, L: int = 50, start
 
     def draw(v: dict) -> str:
         d, band = v["delay"], v["band"]
-        y = delayed(x, d)
-        _show(plots.dtw_alignment(x, y, band, names=(f"experience {experience}", f"delayed by {d}")))
+        y = lseq.delayed(x, d)
+        _show(figures.dtw_alignment(x, y, band, names=(f"experience {experience}", f"delayed by {d}")))
         dist = dtw.cdist(np.stack([y, z]), x[None], band)[:, 0]
         return (
             f"same motion delayed: DTW {dist[0]:.2f}, Euclidean {np.linalg.norm(x - y):.2f}; "
@@ -369,11 +361,10 @@ def alphabet_panel(
     drawn: list = [None]  # the alphabet the centroid picture shows
 
     def view(panel: MethodPanel, result: Result) -> str:
-        labels, owner, _ = panel.pipe.tokens(result.config)
         if drawn[0] is not result.alphabet:
             _show(figures.centroids(result), out=pictures)
             drawn[0] = result.alphabet
-        _show(figures.token_strip(result, panel.pipe.es, panel.values["experience"], labels, owner))
+        _show(figures.token_strip(result, panel.pipe.es, panel.values["experience"]))
         return f"L = {result.config.L}, k = {result.config.k}: inertia {result.alphabet.inertia:.1f}"
 
     panel = MethodPanel(pipe, ("L", "k"), view, settings_path, extra_controls=extra)
@@ -385,8 +376,7 @@ def outcomes_panel(pipe: Pipeline, settings_path: str | os.PathLike = settings.D
     """Notebook 05. Choose the test and alpha; see which outcomes each controller causes."""
 
     def view(panel: MethodPanel, result: Result) -> str:
-        es = panel.pipe.es
-        _show(figures.outcome_shares(result, result.window_counts, es.controller, "wheels"))
+        _show(figures.outcome_shares(result, panel.pipe.es, "wheels"))
         print(report.outcome_table(result))
         n_sig = int(np.sum(result.signs != "0"))
         alpha = result.config.alpha
@@ -429,7 +419,7 @@ def null_panel(
     """Notebook 08. The wheels parameters shuffled ``shuffles`` times: how many actions appear,
     at each alpha, under each correction, where none can be real? ``pipes`` (from
     ``validation.shuffled_pipelines``) reuses null data sets already tested."""
-    from .validation import null_actions, shuffled_pipelines
+    from .validation import null_actions, real_actions, shuffled_pipelines
 
     pipes = list(pipes) if pipes is not None else shuffled_pipelines(pipe, shuffles)
     shuffles = len(pipes)
@@ -439,7 +429,7 @@ def null_panel(
         slow = not pipes[-1].is_cached("grid_test", cfg, (int(next(iter(result.tests), 0)),))
         progress = (lambda i, n: panel.step(f"null data set {i + 1} of {n}: testing the grid", i, n)) if slow else None
         found = null_actions(pipes, cfg, progress=progress)
-        real = {c: len(panel.pipe.run(cfg.replace(correction=c)).actions) for c in found}
+        real = real_actions(panel.pipe, cfg, tuple(found))
         _show(figures.null_counts(found, real))
         return (
             f"alpha = {cfg.alpha}: the {shuffles} shuffled data sets give {found['none'].sum()} false actions in "
@@ -450,12 +440,16 @@ def null_panel(
     return MethodPanel(pipe, ("alpha",), view, settings_path)
 
 
-def plan_panel(action_sets: dict, task, time_limit: float = 60.0) -> Panel:
+def plan_panel(action_sets: dict, task, time_limit: float | None = None) -> Panel:
     """Notebook 09. Pick the goal and the action set; the robot plans, drives and replans in
-    the pen of ``task`` (a ``planning.Task``) from its start pose."""
+    the pen of ``task`` (a ``planning.Task``) from its start pose, for ``time_limit`` s of robot
+    time (``planning.TIME_LIMIT`` by default)."""
     from . import planning
 
-    lo, hi = 0.7, 4.3  # goal centres the robot can reach in the default pen
+    time_limit = planning.TIME_LIMIT if time_limit is None else time_limit
+    reach = planning.goal_range()  # in the default pen, as every task's
+    # Goal centres the robot can reach, on the sliders' 0.1 m steps.
+    lo, hi = math.ceil(reach[0] * 10) / 10, math.floor(reach[1] * 10) / 10
     names = [n for n in planning.ACTION_SETS if n in action_sets]
     if not names:
         raise DiscreteActionsError(f"action_sets must name some of {planning.ACTION_SETS}, got {sorted(action_sets)}")

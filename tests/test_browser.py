@@ -25,7 +25,7 @@ from pathlib import Path
 
 import pytest
 
-from discrete_actions import report, widgets
+from discrete_actions import report, simulation, widgets
 from discrete_actions.experiences import load_shipped
 from discrete_actions.pipeline import Config, Pipeline
 
@@ -224,7 +224,7 @@ def test_robot_panel_follows_the_wheel_speeds(lab, browser):
     url, _ = lab
 
     def expected(r: float, l: float) -> str:  # noqa: E741
-        _, samples, _ = widgets.robot_run(r, l)
+        samples = simulation.wheels_run(r, l).samples
         return (f"measured over the run: translational {samples[:, 3].mean():.0f} mm/s, "
                 f"rotational {samples[:, 4].mean():.1f} deg/s")  # fmt: skip
 

@@ -141,7 +141,8 @@ def test_naming_rules():
 
 def test_lsequence_scaling_keeps_speed_and_drops_absolute_heading():
     es = planted_set(seed=1, n_wheels=20, n_other=4, T=300)
-    X, starts, scaler = lseq.sample(es, 30, 200, seed=0)
+    seqs = lseq.sample(es, 30, 200, seed=0)
+    X, starts, scaler = seqs.X, seqs.starts, seqs.scaler
     assert X.shape == (200, 30, 5)
     assert np.allclose(X[:, 0, 0], 0.0)  # heading relative to each window's start
     raw = lseq.unwrapped(es)

@@ -24,7 +24,7 @@ def test_models_measure_the_planted_outcomes(pipe):
     """The planted set drives straight at 150 mm/s or spins at +-120 mm/s a wheel: the models'
     effects must say so, from the sensors alone."""
     res = pipe.run(CHEAP)
-    models = planning.models_from_result(res, pipe)
+    models = planning.models_from_result(res, pipe.es)
     assert [m.centroid for m in models] == [a.centroid for a in res.actions]
     spin = math.degrees(240 / 330)
     for m, a in zip(models, res.actions):
@@ -46,7 +46,7 @@ def test_models_take_their_effect_from_the_cell_they_command(pipe):
     its cells (which would average in its neighbours' commands)."""
     res = pipe.run(CHEAP)
     cell_of = res.grid.cell_of(pipe.es.params[res.wheels])
-    for m in planning.models_from_result(res, pipe):
+    for m in planning.models_from_result(res, pipe.es):
         best = res.grid.cell_of(np.array([m.command]))[0]
         chosen = res.distinctive.selected[res.wheels, m.centroid] & (cell_of == best)
         assert m.evidence == int(chosen.sum()) >= 1

@@ -96,20 +96,19 @@ def test_text_reports(pipe):
 
 def test_notebook_figures_draw(pipe):
     es, res = pipe.es, pipe.run(CHEAP)
-    labels, owner, _ = pipe.tokens(CHEAP)
     figs = [
         figures.centroids(res),
-        figures.token_strip(res, es, 0, labels, owner),
-        figures.outcome_shares(res, res.window_counts, es.controller),
+        figures.token_strip(res, es, 0),
+        figures.outcome_shares(res, es),
         figures.null_distribution(res, res.actions[0].centroid),
         figures.null_counts({"none": np.array([0, 1, 0]), "holm": np.zeros(3, int)}, {"none": 3, "holm": 2}),
-        figures.parameters(es).figure,
-        plots.all_paths(es).figure,
-        plots.pipeline_diagram(),
-        plots.dtw_alignment(*lseq.tile(es, lseq.fit_scaler(es, 20))[0][:2], band=3),
+        plots.parameters(es),
+        plots.all_paths(es),
+        figures.pipeline_diagram(),
+        figures.dtw_alignment(*lseq.tile(es, lseq.fit_scaler(es, 20))[0][:2], band=3),
         plots.experience(es, 0),
     ]
     assert len(figs[0].axes) == 4 * res.alphabet.k  # one column of four rows per centroid
-    assert len(figs[1].axes[1].patches) == int(np.sum(owner == 0))  # one token per window
+    assert len(figs[1].axes[1].patches) == int(np.sum(res.window_owner == 0))  # one token per window
     for fig in figs:
         plt.close(fig)
