@@ -56,10 +56,11 @@ class Null:
 class OpenSpace:
     """Psi_OS: turn toward the longest sonar reading, drive faster the clearer the front is.
 
-    The paper gives no rule; ours (METHOD.md section 1) steers toward a bearing that averages
-    the sonar headings with weights ``(range / longest) ** sharpness``: with a high sharpness
-    that is the longest reading's heading, but it moves smoothly as readings change, so two
-    nearly equal readings cannot make the robot dither between them. The forward speed is
+    The paper gives no rule; ours (docs/method.md, "Robot, world, controllers") steers toward
+    a bearing that averages the sonar headings with weights ``(range / longest) ** sharpness``:
+    with a high sharpness that is the longest reading's heading, but it moves smoothly as
+    readings change, so two nearly equal readings cannot make the robot dither between them.
+    The forward speed is
     ``max_speed * clip((front - stop) / span, 0, 1) * max(cos(bearing), 0)``, with ``front``
     the shortest of the three front sonars: blocked in front, it turns in place.
     """

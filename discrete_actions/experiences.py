@@ -2,7 +2,7 @@
 
 ``collect`` lets the robot pick a controller and its parameters at random and run it for a
 random 10-20 s, recording every 10 ms. The robot continues from wherever the previous run left
-it (METHOD.md section 2), so consecutive experiences are not independent: a run that starts
+it (docs/method.md, "Experiences"), so consecutive experiences are not independent: a run that starts
 pinned against a wall may read "still" whatever its command.
 
 The file format is one ``.npz`` readable with ``numpy.load(path, allow_pickle=False)``; see
@@ -24,6 +24,7 @@ from . import __version__
 from .checks import DiscreteActionsError, check_choice, check_float, check_int
 from .controllers import CONTROLLERS, Controller, Null, OpenSpace, Wheels
 from .files import atomic_write, package_dir
+from .naming import STILL_SPEED
 from .robot import CHANNEL_UNITS, CHANNELS, DT, RobotSpec, Simulator
 from .world import PenSpec
 
@@ -34,6 +35,24 @@ KEYS = (
 )  # fmt: skip
 PARAM_RANGE = (-100.0, 200.0)  # mm/s, paper 3.1
 DURATION_RANGE = (10.0, 20.0)  # s, paper 2.1
+
+
+@dataclass(frozen=True, eq=False)  # identity equality: field-wise == on arrays has no truth value
+class Experience:
+    """One experience of a set (paper 2.1): its controller run and what was recorded.
+
+    ``samples``, ``sonar`` and ``pose`` are views into the set's arrays, one row per 10 ms
+    tick; ``params`` is (r, l) in mm/s for a wheels run and NaN for the others. ``contact`` is
+    the per-tick contact flag, None where the file does not record it.
+    """
+
+    index: int
+    controller: str
+    params: np.ndarray  # (2,) float
+    samples: np.ndarray  # (T, 5) float
+    sonar: np.ndarray  # (T, 7) float, metres
+    pose: np.ndarray  # (T, 3) float: x, y (m), theta (rad)
+    contact: np.ndarray | None = None  # (T,) bool
 
 
 @dataclass(frozen=True)
@@ -78,17 +97,23 @@ class ExperienceSet:
         check_choice("controller", controller, CONTROLLERS)
         return np.flatnonzero(self.controller == controller)
 
-    def experience(self, i: int) -> dict[str, np.ndarray]:
-        """Experience ``i`` as views: ``samples``, ``sonar``, ``pose``, plus its controller."""
+    @property
+    def owner(self) -> np.ndarray:
+        """(total,) int64: the index of the experience each sample belongs to."""
+        return np.repeat(np.arange(self.n, dtype=np.int64), self.lengths)
+
+    def experience(self, i: int) -> Experience:
+        """Experience ``i``, its arrays as views into the set's."""
         i = check_int("i", i, 0, self.n - 1)
         a, b = self.offsets[i], self.offsets[i + 1]
-        return {
-            "controller": self.controller[i],
-            "params": self.params[i],
-            "samples": self.samples[a:b],
-            "sonar": self.sonar[a:b],
-            "pose": self.pose[a:b],
-        }
+        return Experience(
+            index=i,
+            controller=str(self.controller[i]),
+            params=self.params[i],
+            samples=self.samples[a:b],
+            sonar=self.sonar[a:b],
+            pose=self.pose[a:b],
+        )
 
     def counts(self) -> dict[str, int]:
         """Experiences per controller."""
@@ -117,9 +142,7 @@ def _run(sim: Simulator, controller: Controller, duration: float) -> tuple[np.nd
     for t in range(n):
         r, l = fixed if fixed is not None else controller.command(sim.sonar)  # noqa: E741
         sim.step(r, l)
-        samples[t] = sim._sensors
-        sonar[t] = sim._sonar
-        pose[t] = sim.pose
+        samples[t], sonar[t], pose[t] = sim.readings()
     return samples, sonar, pose
 
 
@@ -209,8 +232,11 @@ WEDGED_TURN = math.radians(2.0)
 
 
 def _wedged(ctrl: Controller, pose: np.ndarray) -> bool:
-    """A run that asked the robot to move and left it where it was: it is wedged."""
-    if isinstance(ctrl, Null) or (isinstance(ctrl, Wheels) and max(abs(ctrl.r), abs(ctrl.l)) <= 40.0):
+    """A run that asked the robot to move and left it where it was: it is wedged.
+
+    A command a person would call still (naming.STILL_SPEED) never asked it to move.
+    """
+    if isinstance(ctrl, Null) or (isinstance(ctrl, Wheels) and max(abs(ctrl.r), abs(ctrl.l)) <= STILL_SPEED):
         return False
     moved = float(np.hypot(*(pose[:, :2] - pose[0, :2]).T).max())
     turned = float(np.abs(np.unwrap(pose[:, 2]) - pose[0, 2]).max())

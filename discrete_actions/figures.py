@@ -158,16 +158,16 @@ def token_strip(result: Result, es: ExperienceSet, i: int, labels: np.ndarray, o
     L = result.config.L
     stride = result.config.stride or L
     mine = labels[owner == i]
-    t = np.arange(len(e["samples"])) * es.dt
+    t = np.arange(len(e.samples)) * es.dt
     fig, (top, strip) = plt.subplots(
         2, 1, figsize=(9, 3.6), dpi=80, sharex=True, gridspec_kw={"height_ratios": [3, 1]}
     )
-    top.plot(t, e["samples"][:, 3], color="#0072B2", lw=1, label="translational (mm/s)")
-    top.plot(t, e["samples"][:, 4], color="#D55E00", lw=1, label="rotational (deg/s)")
+    top.plot(t, e.samples[:, 3], color="#0072B2", lw=1, label="translational (mm/s)")
+    top.plot(t, e.samples[:, 4], color="#D55E00", lw=1, label="rotational (deg/s)")
     top.axhline(0, color="#cccccc", lw=0.6)
     top.legend(fontsize=7, loc="upper right")
-    params = "" if e["controller"] != "wheels" else f"(r={e['params'][0]:.0f}, l={e['params'][1]:.0f})"
-    top.set_title(f"experience {i}: {e['controller']}{params}, {len(mine)} tokens", fontsize=10)
+    params = "" if e.controller != "wheels" else f"(r={e.params[0]:.0f}, l={e.params[1]:.0f})"
+    top.set_title(f"experience {i}: {e.controller}{params}, {len(mine)} tokens", fontsize=10)
     for w, c in enumerate(mine):
         x0 = w * stride * es.dt
         strip.add_patch(Rectangle((x0, 0), L * es.dt, 1, color=centroid_style(int(c))["color"], ec="white", lw=0.5))

@@ -143,12 +143,12 @@ def experience(es, i: int) -> plt.Figure:
     """Experience ``i`` of a recorded set: where the robot went (in a pen drawn without its
     objects, which moved during collection) and its four velocity channels against time."""
     e = es.experience(i)
-    samples, pose = e["samples"], e["pose"]
+    samples, pose = e.samples, e.pose
     fig = plt.figure(figsize=(11, 4.2), dpi=80)
     ax = fig.add_axes((0.03, 0.12, 0.3, 0.78))
     s = float(es.meta.get("pen", {}).get("size", 5.0))
     ax.plot([0, s, s, 0, 0], [0, 0, s, s, 0], color="black", lw=2)
-    colour = CONTROLLER_COLOURS[str(e["controller"])]
+    colour = CONTROLLER_COLOURS[e.controller]
     ax.plot(pose[:, 0], pose[:, 1], color=colour, lw=2)
     ax.plot(pose[0, 0], pose[0, 1], "o", color=colour, label="start")
     ax.plot(pose[-1, 0], pose[-1, 1], "s", color=colour, label="end")
@@ -158,8 +158,8 @@ def experience(es, i: int) -> plt.Figure:
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
     ax.legend(fontsize=7, loc="upper left")
-    params = "" if e["controller"] != "wheels" else f"(r={e['params'][0]:.0f}, l={e['params'][1]:.0f})"
-    ax.set_title(f"experience {i}: {e['controller']}{params}", fontsize=10)
+    params = "" if e.controller != "wheels" else f"(r={e.params[0]:.0f}, l={e.params[1]:.0f})"
+    ax.set_title(f"experience {i}: {e.controller}{params}", fontsize=10)
     velocity_panels(fig, samples, es.dt)
     return fig
 
@@ -230,8 +230,8 @@ def all_paths(es, ax: plt.Axes | None = None) -> plt.Axes:
     seen = set()
     for i in range(es.n):
         e = es.experience(i)
-        name = str(e["controller"])
-        ax.plot(e["pose"][:, 0], e["pose"][:, 1], color=CONTROLLER_COLOURS[name], lw=0.9, alpha=0.8,
+        name = e.controller
+        ax.plot(e.pose[:, 0], e.pose[:, 1], color=CONTROLLER_COLOURS[name], lw=0.9, alpha=0.8,
                 label=None if name in seen else name)  # fmt: skip
         seen.add(name)
     ax.set_xlim(-0.1, s + 0.1)

@@ -1,6 +1,6 @@
 """A Pioneer-1-like differential-drive robot in the pen, stepped every 10 ms (paper 3.1).
 
-Geometry and sensors follow METHOD.md section 1: a 500 x 400 mm base, wheelbase 0.33 m, wheel
+Geometry and sensors follow docs/method.md, "Robot, world, controllers": a 500 x 400 mm base, wheelbase 0.33 m, wheel
 speeds in mm/s within [-400, 400], seven sonars at -90, -30, -15, 0, 15, 30, 90 degrees. The
 robot is driven *through the physics*: a kinematic "motor" body moves at the commanded velocity
 and pulls the robot with force-limited joints, so a wall or a heavy object simply stops it.
@@ -38,6 +38,9 @@ CHANNELS = (
 CHANNEL_UNITS = ("deg", "mm/s", "mm/s", "mm/s", "deg/s")
 MAX_WHEEL_SPEED = 400.0  # mm/s
 DT = 0.01  # s, the paper's sampling period
+# Noise is drawn in blocks of this many ticks: one Generator call per block instead of one per
+# tick (a call costs as much as a tick's bookkeeping).
+NOISE_BLOCK = 1024
 
 
 @dataclass(frozen=True)
@@ -76,14 +79,39 @@ class RobotSpec:
         check_float("drive_wander_time", self.drive_wander_time, 0.01, 100.0, open_lo=True)
 
 
-@dataclass
+@dataclass(frozen=True)
+class SimState:
+    """What a simulator is at one moment: equal states, with equal specs, run on identically.
+
+    ``Simulator.state()`` returns one; tests compare them (``Simulator`` itself compares by
+    identity, since its pymunk space cannot be compared). Positions in metres, angles in
+    radians, velocities in m/s and rad/s; ``sensors`` and ``sonar`` as in ``Simulator``. pymunk's
+    internal contact caches (which warm-start its solver) are not part of it.
+    """
+
+    seed: int
+    time: float  # s of robot time since reset
+    pose: tuple[float, float, float]  # true x, y, theta of the robot
+    velocity: tuple[float, float, float]  # true vx, vy, angular velocity of the robot
+    heading: float  # dead-reckoned heading, degrees
+    sensors: tuple[float, ...]  # the five recorded channels
+    sonar: tuple[float, ...]  # the held sonar ranges, metres
+    next_sonar: int  # the transducer that fires next
+    wander: tuple[float, ...]  # the drive's Ornstein-Uhlenbeck states
+    noise_index: tuple[int, int]  # (tick, sonar fire) positions in the current noise block
+    objects: tuple[tuple[float, ...], ...]  # per object: x, y, angle, vx, vy, angular velocity
+
+
+@dataclass(eq=False)
 class Simulator:
-    """The robot in its pen: ``step(r, l)`` advances one 10 ms tick.
+    """The robot in its pen: ``step(r, l)`` advances one 10 ms tick (paper 3.1).
 
     After each step, ``sensors`` (the five recorded channels, see ``CHANNELS``), ``sonar``
     (seven ranges in metres) and ``pose`` (true x, y in metres and theta in radians, for plots
-    only: the robot itself never sees it) describe the new state. All randomness (layout, start,
-    noise) comes from ``seed``.
+    only: the robot itself never sees it) describe the new state; ``readings()`` gives the same
+    rows as plain tuples for a loop that records every tick. All randomness (layout, start,
+    noise) comes from ``seed``. Two simulators are ``==`` only if they are the same object;
+    compare ``state()`` to ask whether they are in the same state.
     """
 
     seed: int = 0
@@ -125,7 +153,7 @@ class Simulator:
 
         self.time = 0.0
         self._heading = 0.0  # dead-reckoned, degrees; the robot's own frame starts at 0
-        self._sensors = [0.0] * 5
+        self._sensors = (0.0,) * len(CHANNELS)
         self._headings = [math.radians(h) for h in spec.sonar_headings_deg]
         # Distance from the body centre to its edge along each sonar heading.
         hl, hw = spec.length / 2, spec.width / 2
@@ -180,7 +208,7 @@ class Simulator:
         rot = math.degrees((r_m - l_m) / (1000.0 * b))
         heading = self._heading + rot * DT
         self._heading = (heading + 180.0) % 360.0 - 180.0
-        self._sensors = [self._heading, r_m, l_m, (r_m + l_m) / 2, rot]
+        self._sensors = (self._heading, r_m, l_m, (r_m + l_m) / 2, rot)
 
         n = len(self._headings)
         for _ in range(self.robot.sonars_per_tick):
@@ -219,6 +247,31 @@ class Simulator:
             self.place(x0, y0, th0)
         raise DiscreteActionsError("could not find a free place for the robot: the pen is too crowded")
 
+    def readings(self) -> tuple[tuple[float, ...], tuple[float, ...], tuple[float, float, float]]:
+        """This tick's ``sensors``, ``sonar`` and true ``pose`` as tuples of floats.
+
+        For a loop that records every tick (``experiences.run_experience``): it copies them
+        into its arrays, where the properties would build three NumPy arrays per tick.
+        """
+        return self._sensors, tuple(self._sonar), self._pose()
+
+    def state(self) -> SimState:
+        """The simulator's state now, as a frozen record (see ``SimState``)."""
+        body = self.body
+        return SimState(
+            seed=self.seed,
+            time=self.time,
+            pose=self._pose(),
+            velocity=(*body.velocity, body.angular_velocity),
+            heading=self._heading,
+            sensors=self._sensors,
+            sonar=tuple(self._sonar),
+            next_sonar=self._next_sonar,
+            wander=tuple(self._wander),
+            noise_index=(self._k, self._block),
+            objects=tuple((*b.position, b.angle, *b.velocity, b.angular_velocity) for b in self.objects),
+        )
+
     @property
     def sensors(self) -> np.ndarray:
         """The five recorded channels, in the order of ``CHANNELS``."""
@@ -236,11 +289,10 @@ class Simulator:
 
     # -- internals --------------------------------------------------------------------------
     def _draw_noise(self) -> None:
-        # Noise drawn in blocks: one Generator call per 1024 ticks instead of one per tick.
         spec = self.robot
-        self._wheel_noise = self._noise_rng.normal(0.0, spec.wheel_noise, (1024, 2)).tolist()
-        self._sonar_noise = self._noise_rng.normal(0.0, spec.sonar_noise, 1024).tolist()
-        self._wander_noise = self._noise_rng.normal(0.0, 1.0, (1024, 4)).tolist()
+        self._wheel_noise = self._noise_rng.normal(0.0, spec.wheel_noise, (NOISE_BLOCK, 2)).tolist()
+        self._sonar_noise = self._noise_rng.normal(0.0, spec.sonar_noise, NOISE_BLOCK).tolist()
+        self._wander_noise = self._noise_rng.normal(0.0, 1.0, (NOISE_BLOCK, 4)).tolist()
         self._k = 0
 
     def _bind(self) -> None:
@@ -303,6 +355,6 @@ class Simulator:
         rmax = spec.sonar_max_range
         alpha = self._ray((x + e * c, y + e * s), (x + (e + rmax) * c, y + (e + rmax) * s))
         d = rmax if alpha is None else alpha * rmax
-        self._block = (self._block + 1) % 1024
+        self._block = (self._block + 1) % NOISE_BLOCK
         d += self._sonar_noise[self._block]
         self._sonar[j] = min(max(d, spec.sonar_min_range), rmax)

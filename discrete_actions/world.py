@@ -4,7 +4,7 @@ The paper's Pioneer-1 ran in "a convex space containing numerous small objects";
 stuck on conduit along a wall. Our pen is a top-down pymunk space with no gravity: walls are
 static segments, and every object is a dynamic body held back by a friction joint to the static
 body (pymunk's usual top-down friction), so the robot can push light objects and gets stuck on
-heavy ones. See METHOD.md section 1.
+heavy ones. See docs/method.md, "Robot, world, controllers".
 """
 
 from __future__ import annotations
@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 import pymunk
 
-from .checks import check_float, check_int
+from .checks import DiscreteActionsError, check_float, check_int
 
 GRAVITY = 9.81  # m/s^2, only to turn a friction coefficient into a force
 
@@ -78,7 +78,10 @@ def build_pen(space: pymunk.Space, spec: PenSpec, rng: np.random.Generator) -> l
             if all(np.hypot(p[0] - x, p[1] - y) > radius + r + 0.05 for x, y, r in placed):
                 placed.append((float(p[0]), float(p[1]), radius))
                 return float(p[0]), float(p[1])
-        raise RuntimeError("could not place an object: the pen is too crowded")
+        raise DiscreteActionsError(
+            f"could not place an object: the pen is too crowded (n_light={spec.n_light}, n_heavy={spec.n_heavy} "
+            f"in a {spec.size} m pen with margin {spec.margin} m); use fewer objects or a larger size"
+        )
 
     for _ in range(spec.n_light):
         r = float(rng.uniform(*spec.light_radius))

@@ -45,9 +45,27 @@ def test_robot_continues_from_where_the_last_run_left_it(small):
     assert np.abs(ends - starts).max() < 0.01
 
 
+def test_experience_records_and_sample_owners(small):
+    owner = small.owner
+    assert owner.shape == (small.offsets[-1],) and owner.dtype == np.int64
+    assert np.array_equal(np.bincount(owner, minlength=small.n), small.lengths)
+    for i in (0, 4, small.n - 1):
+        e = small.experience(i)
+        assert isinstance(e, ex.Experience) and e.index == i
+        assert e.controller == small.controller[i] and isinstance(e.controller, str)
+        rows = owner == i
+        assert np.array_equal(e.samples, small.samples[rows]) and np.array_equal(e.pose, small.pose[rows])
+        assert np.array_equal(e.sonar, small.sonar[rows])
+        assert np.array_equal(e.params, small.params[i], equal_nan=True)
+    with pytest.raises(AttributeError):
+        e.index = 0  # type: ignore[misc]
+    with pytest.raises(DiscreteActionsError, match="i must be in"):
+        small.experience(small.n)
+
+
 def test_null_runs_stay_still(small):
     for i in small.indices("null"):
-        v = small.experience(i)["samples"][100:, 3]
+        v = small.experience(i).samples[100:, 3]
         assert np.abs(v).mean() < 10
 
 
@@ -66,7 +84,7 @@ def test_save_load_roundtrip_and_numpy_only_format(small, tmp_path):
         assert meta["param_range"] == [-100.0, 200.0]
         i = 3
         seg = z["samples"][z["offsets"][i] : z["offsets"][i + 1]]
-        assert np.array_equal(seg, small.experience(i)["samples"])
+        assert np.array_equal(seg, small.experience(i).samples)
 
 
 @pytest.mark.parametrize(

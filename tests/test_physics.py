@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from discrete_actions.checks import DiscreteActionsError
-from discrete_actions.robot import RobotSpec, Simulator
+from discrete_actions.robot import RobotSpec, SimState, Simulator
 from discrete_actions.world import PenSpec
 
 STEADY = RobotSpec(drive_wander=0.0, drive_wander_abs=0.0)  # exact kinematics, for checking them
@@ -130,8 +130,7 @@ def test_the_c_bindings_do_what_the_public_api_does():
         for _ in range(100):
             fast.step(r, l)
             public.step(r, l)
-        assert fast._state() == public._state()
-        assert np.array_equal(fast.sensors, public.sensors) and np.array_equal(fast.sonar, public.sonar)
+        assert fast.state() == public.state()
     assert fast.sonar.min() < RobotSpec().sonar_max_range  # the rays hit things
     for _ in range(200):  # the ray itself, from random points in random directions
         x, y = rng.uniform(0.1, 4.9, 2)
@@ -161,3 +160,34 @@ def test_a_robot_told_to_stand_still_stands_still():
         sim.step(0.0, 0.0)
     assert np.hypot(*(sim.pose[:2] - start[:2])) < 0.005
     assert abs(sim.pose[2] - start[2]) < 0.01
+
+
+def test_equality_follows_the_state_not_the_seed():
+    """Two simulators are == only if they are one object; state() says whether they are alike."""
+    a, b = Simulator(seed=3), Simulator(seed=3)
+    assert a != b and a == a
+    assert isinstance(a.state(), SimState) and a.state() == b.state()
+    for _ in range(300):  # 3 s of driving, different commands: same seed, different poses
+        a.step(150, 150)
+        b.step(150, 50)
+    assert a.state() != b.state()
+    assert a.state().pose != b.state().pose
+    c = Simulator(seed=3)
+    for _ in range(300):
+        c.step(150, 150)
+    assert c.state() == a.state()  # the same commands from the same seed: the same state
+    with pytest.raises(AttributeError):
+        a.state().time = 0.0  # type: ignore[misc]  -- frozen: a snapshot, not a handle
+
+
+def test_readings_are_the_public_properties():
+    sim = Simulator(seed=2)
+    for _ in range(50):
+        sim.step(120, 60)
+        sensors, sonar, pose = sim.readings()
+        assert np.array_equal(sensors, sim.sensors)
+        assert np.array_equal(sonar, sim.sonar)
+        assert np.array_equal(pose, sim.pose)
+    state = sim.state()
+    assert state.sensors == sensors and state.sonar == sonar and state.pose == pose
+    assert state.time == pytest.approx(0.5) and len(state.objects) == len(sim.objects)
