@@ -21,6 +21,7 @@ from matplotlib.patches import Circle, Polygon
 
 from .experiences import PARAM_RANGE, ExperienceSet
 from .robot import CHANNEL_UNITS, CHANNELS, DT, Simulator
+from .world import PenSpec
 
 OKABE_ITO = (
     "#E69F00", "#56B4E9", "#009E73", "#F0E442", "#0072B2", "#D55E00", "#CC79A7", "#000000",
@@ -173,7 +174,7 @@ def experience(es: ExperienceSet, i: int) -> plt.Figure:
     samples, pose = e.samples, e.pose
     fig = plt.figure(figsize=(11, 4.2), dpi=80)
     ax = fig.add_axes((0.03, 0.12, 0.3, 0.78))
-    s = float(es.meta.get("pen", {}).get("size", 5.0))
+    s = float(es.meta.get("pen", {}).get("size", PenSpec().size))
     ax.plot([0, s, s, 0, 0], [0, 0, s, s, 0], color="black", lw=2)
     colour = CONTROLLER_COLOURS[e.controller]
     ax.plot(pose[:, 0], pose[:, 1], color=colour, lw=2)
@@ -216,7 +217,7 @@ def velocity_panels(fig: plt.Figure, samples: np.ndarray, dt: float = DT) -> plt
 def all_paths(es: ExperienceSet, ax: plt.Axes | None = None) -> plt.Figure:
     """Every experience's path in the pen, coloured by controller (true poses, for plots only)."""
     fig, ax = axes_or_new(ax, (5.5, 5.5), dpi=80)
-    s = float(es.meta.get("pen", {}).get("size", 5.0))
+    s = float(es.meta.get("pen", {}).get("size", PenSpec().size))
     ax.plot([0, s, s, 0, 0], [0, 0, s, s, 0], color="black", lw=2)
     seen = set()
     for i in range(es.n):

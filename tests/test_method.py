@@ -272,3 +272,45 @@ def test_window_count_matches_the_starts(planted):
         assert lseq.n_windows(planted.es, L) == len(lseq.valid_starts(planted.es, L))
     with pytest.raises(DiscreteActionsError, match="L must be at most 600"):
         lseq.n_windows(planted.es, 601)
+
+
+# -- the records the stages pass on -------------------------------------------------------------------
+def test_result_carries_the_tokens_it_was_found_with(planted):
+    res = planted.run(CHEAP)
+    tokens = planted.tokens(CHEAP)
+    assert np.array_equal(res.window_labels, tokens.labels) and np.array_equal(res.window_owner, tokens.owner)
+    assert np.array_equal(res.window_counts, outcomes.counts(tokens.labels, tokens.owner, planted.es.n, CHEAP.k))
+    seqs = planted.sequences(CHEAP)
+    assert seqs.X.shape == (CHEAP.M, CHEAP.L, 5) and len(seqs.starts) == CHEAP.M
+    assert res.check_data(planted.es) is planted.es
+    other = planted_set(seed=1, n_wheels=10, n_other=2)
+    with pytest.raises(DiscreteActionsError, match="es must be the experience set of this result"):
+        res.check_data(other)
+
+
+def test_select_actions_keeps_significant_cells_most_significant_first():
+    grid = act.Grid(3)
+    cells = np.repeat(np.arange(9), 6)  # 6 wheels runs per cell
+    planted_cells = cells == 4  # the outcome happens in the centre cell only
+    tests = {
+        0: act.test_action(planted_cells, cells, 9, randomizations=500, centroid=0),
+        1: act.test_action(np.zeros(len(cells), bool), cells, 9, randomizations=500, centroid=1),
+    }
+    chosen = act.select_actions(tests, grid, ["forward", "still"], alpha=0.01)
+    assert [a.centroid for a in chosen.actions] == [0]
+    (a,) = chosen.actions
+    assert [c.r for c in a.cells] == [grid.bounds(4)[0]] and a.outcome_label == "forward"
+    assert a.label == naming.name_command(*grid.centre(4)) and a.purity == 1.0
+    assert set(chosen.kl_p_adjusted) == {0} and chosen.kl_p_adjusted[0] < 0.01
+    assert chosen.notes == ("centroid 1: no distinctive wheels experience, so nothing to test",)
+    none = act.select_actions({1: tests[1]}, grid, ["forward", "still"])
+    assert none.actions == () and none.notes[-1] == "no significant discrete action at these settings"
+
+
+def test_delayed_holds_the_first_sample_then_replays_the_window():
+    x = np.arange(10.0)[:, None] * [1.0, -1.0]
+    y = lseq.delayed(x, 3)
+    assert y.shape == x.shape and np.array_equal(y[:4], np.repeat(x[:1], 4, axis=0))
+    assert np.array_equal(y[3:], x[:7]) and np.array_equal(lseq.delayed(x, 0), x)
+    with pytest.raises(DiscreteActionsError, match="d must be in"):
+        lseq.delayed(x, 10)

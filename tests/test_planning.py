@@ -142,6 +142,8 @@ def test_cli_plan_writes_its_files(tmp_path, capsys):
     models = json.loads((tmp_path / "models.json").read_text())
     assert models and all(len(m["command"]) == 2 for m in models)
     assert (tmp_path / "plan.png").stat().st_size > 10_000
-    assert "learned action models" in capsys.readouterr().out
+    printed = capsys.readouterr().out
+    assert "learned action models" in printed
+    assert printed.count("of goals, mean time") == 3  # planning.summary_text: one line per action set
     assert cli.main(["plan", "--trials", "0", "--out", str(tmp_path)]) == 2
     assert "--trials must be in" in capsys.readouterr().err

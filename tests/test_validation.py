@@ -107,8 +107,17 @@ def test_notebook_figures_draw(pipe):
         figures.pipeline_diagram(),
         figures.dtw_alignment(*lseq.tile(es, lseq.fit_scaler(es, 20))[0][:2], band=3),
         plots.experience(es, 0),
+        figures.inertia([2, 3, 4], [3.0, 2.0, 1.5]),
+        figures.null_distributions({"real": res, "again": res}, res.actions[0].centroid),
     ]
+    assert all(isinstance(fig, plt.Figure) for fig in figs)
     assert len(figs[0].axes) == 4 * res.alphabet.k  # one column of four rows per centroid
+    assert len(figs[-1].axes) == 2 and figs[-1].axes[1].get_title().startswith("again: C")
+    # A one-panel picture draws into the axes it is given, and returns that axes' figure.
+    fig, (left, right) = plt.subplots(1, 2)
+    assert figures.outcome_shares(res, es, ax=left) is fig and plots.parameters(es, ax=right) is fig
+    assert len(fig.axes) == 2
+    plt.close(fig)
     assert len(figs[1].axes[1].patches) == int(np.sum(res.window_owner == 0))  # one token per window
     for fig in figs:
         plt.close(fig)

@@ -6,7 +6,7 @@ import ipywidgets
 import numpy as np
 import pytest
 
-from discrete_actions import settings, widgets
+from discrete_actions import settings, simulation, widgets
 from discrete_actions.checks import DiscreteActionsError
 from discrete_actions.pipeline import Config, Pipeline
 from tests.planted import planted_set
@@ -171,7 +171,18 @@ def test_plan_panel_drives_to_the_chosen_goal():
     task = planning.tasks(1, seed=3)[0]
     panel = widgets.plan_panel({"handcoded": planning.handcoded_models(), "random": []}, task, time_limit=30)
     assert "#B00020" not in panel.message.value and "random actions" in panel.message.value
+    # The goal sliders span the centres whose disc the robot can reach (planning.goal_range).
+    lo, hi = planning.goal_range()
+    assert lo <= panel.controls["x"].min < lo + 0.1 and hi - 0.1 < panel.controls["x"].max <= hi
     panel.set_values(action_set="handcoded", x=2.5, y=2.5)
     assert "handcoded actions" in panel.message.value and "plans made" in panel.message.value
     panel.set_values(action_set="random")
     assert "random actions" in panel.message.value
+
+
+def test_robot_panel_reports_what_the_run_measured():
+    panel = widgets.robot_panel()
+    panel.set_values(r=100.0, l=-100.0)
+    run = simulation.wheels_run(100.0, -100.0)
+    assert f"translational {run.samples[:, 3].mean():.0f} mm/s" in panel.message.value
+    assert f"rotational {run.samples[:, 4].mean():.1f} deg/s" in panel.message.value
