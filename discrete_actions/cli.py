@@ -13,8 +13,12 @@ import argparse
 import sys
 import time
 from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
 from .checks import DiscreteActionsError
+
+if TYPE_CHECKING:  # the method is imported only by the commands that run it
+    from .pipeline import Config
 
 
 def _nonneg_int(text: str) -> int:
@@ -75,7 +79,7 @@ def _config_arguments(parser: argparse.ArgumentParser) -> None:
                             help=f"{text}{among} (default {shown})")  # fmt: skip
 
 
-def _config(args: argparse.Namespace):
+def _config(args: argparse.Namespace) -> Config:
     from .pipeline import Config
 
     return Config(**{name: getattr(args, name) for name in _CONFIG_HELP})
