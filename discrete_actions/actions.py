@@ -33,9 +33,8 @@ from scipy import stats
 
 from . import naming
 from .checks import TIE_TOL, DiscreteActionsError, Seed, check_alpha, check_choice, check_int, check_random_state
+from .config import CORRECTIONS
 from .experiences import PARAM_RANGE
-
-CORRECTIONS = ("none", "holm", "bh")
 
 
 @dataclass(frozen=True)

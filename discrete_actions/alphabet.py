@@ -21,8 +21,7 @@ import numpy as np
 
 from . import dtw
 from .checks import DiscreteActionsError, check_choice, check_int
-
-ENGINES = ("numba", "tslearn")
+from .config import ENGINES
 
 
 @dataclass(frozen=True)

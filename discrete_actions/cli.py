@@ -17,8 +17,8 @@ from typing import TYPE_CHECKING
 
 from .checks import DiscreteActionsError
 
-if TYPE_CHECKING:  # the method is imported only by the commands that run it
-    from .pipeline import Config
+if TYPE_CHECKING:
+    from .config import Config
 
 
 def _nonneg_int(text: str) -> int:
@@ -64,10 +64,8 @@ _CONFIG_HELP = {
 
 
 def _config_arguments(parser: argparse.ArgumentParser) -> None:
-    from .actions import CORRECTIONS
-    from .alphabet import ENGINES
-    from .outcomes import TESTS
-    from .pipeline import SCREENS, Config
+    # config, not pipeline: building the parser must not load the method (a second, for every command).
+    from .config import CORRECTIONS, ENGINES, SCREENS, TESTS, Config
 
     choices = {"engine": ENGINES, "correction": CORRECTIONS, "test": TESTS, "screen": SCREENS}
     defaults = Config()
@@ -80,7 +78,7 @@ def _config_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def _config(args: argparse.Namespace) -> Config:
-    from .pipeline import Config
+    from .config import Config
 
     return Config(**{name: getattr(args, name) for name in _CONFIG_HELP})
 
@@ -107,14 +105,12 @@ def build_parser() -> argparse.ArgumentParser:
     summ = sub.add_parser("summary", help="describe a recorded experience set")
     _data_argument(summ)
 
-    from .planning import TIME_LIMIT
-
     pl = sub.add_parser("plan", help="plan with the learned actions in the simulator, against baselines")
     _data_argument(pl)
     pl.add_argument("--trials", type=int, default=50, help="start and goal pairs (default 50)")
     pl.add_argument("--seed", type=_nonneg_int, default=0, help="seed of the starts and goals (default 0)")
-    pl.add_argument("--time-limit", type=float, default=TIME_LIMIT,
-                    help=f"robot seconds per trial (default {TIME_LIMIT:g})")  # fmt: skip
+    pl.add_argument("--time-limit", type=float, default=None,
+                    help="robot seconds per trial (default: planning.TIME_LIMIT)")  # fmt: skip
     pl.add_argument("--out", required=True, help="output directory: plan.json, models.json, plan.png")
 
     course = sub.add_parser("course", help="copy the notebooks to a folder, for a class")
@@ -190,7 +186,9 @@ def _plan(args: argparse.Namespace) -> int:
     from .pipeline import Pipeline
 
     trials = check_int("--trials", args.trials, 1, 10_000)
-    limit = check_float("--time-limit", args.time_limit, 1.0, 3600.0)
+    limit = planning.TIME_LIMIT
+    if args.time_limit is not None:
+        limit = check_float("--time-limit", args.time_limit, 1.0, 3600.0)
     out = Path(args.out)
     if out.exists() and not out.is_dir():  # before the trials, not after them
         raise DiscreteActionsError(f"--out {args.out!r} exists and is not a directory")

@@ -19,9 +19,8 @@ import numpy as np
 from scipy import stats
 
 from .checks import TIE_TOL, Seed, check_alpha, check_choice, check_int, check_random_state
+from .config import TESTS
 from .controllers import CONTROLLERS
-
-TESTS = ("randomization", "gtest")
 
 
 @dataclass(frozen=True)

@@ -25,7 +25,7 @@ from __future__ import annotations
 
 import time
 from collections import OrderedDict
-from dataclasses import asdict, dataclass, field, replace
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -34,57 +34,14 @@ from . import alphabet as alph
 from . import distinctive_experiences as dexp
 from . import lsequences as lseq
 from . import naming, outcomes
-from .checks import DiscreteActionsError, Seed, check_alpha, check_choice, check_int, check_random_state
+from .checks import DiscreteActionsError, Seed, check_choice, check_int, check_random_state
+from .config import SCREENS, Config
 from .experiences import PARAM_RANGE, ExperienceSet
 from .lsequences import Sequences
 
-__all__ = ["STAGES", "Config", "Pipeline", "Result", "Sequences", "Tokens"]
+__all__ = ["SCREENS", "STAGES", "Config", "Pipeline", "Result", "Sequences", "Tokens"]
 
 
-@dataclass(frozen=True)
-class Config:
-    """Every parameter of the method, with the reproduction's defaults (docs/method.md)."""
-
-    L: int = 50
-    M: int = 2400
-    k: int = 8
-    band: int | None = None
-    stride: int | None = None  # None: L, non-overlapping windows
-    max_iter: int = 10
-    engine: str = "numba"  # DTW engine: numba (fast) or tslearn (the reference)
-    test: str = "randomization"
-    screen: str = "all"  # which centroids go on to the parameter analysis (docs/method.md)
-    alpha: float = 0.01
-    experience_alpha: float = 0.05
-    grid: int = 6
-    correction: str = "none"
-    seed: int = 0
-    randomizations: int = 5000
-
-    def __post_init__(self) -> None:
-        check_int("L", self.L, 2, 100_000)
-        check_int("M", self.M, 1, 10_000_000)
-        check_int("k", self.k, 1, 10_000)
-        if self.band is not None:
-            check_int("band", self.band, 0, self.L - 1)
-        if self.stride is not None:
-            check_int("stride", self.stride, 1, self.L)
-        check_int("max_iter", self.max_iter, 1, 1000)
-        check_choice("engine", self.engine, alph.ENGINES)
-        check_choice("test", self.test, outcomes.TESTS)
-        check_choice("screen", self.screen, SCREENS)
-        check_alpha(self.alpha, "alpha")
-        check_alpha(self.experience_alpha, "experience_alpha")
-        check_int("grid", self.grid, 1, 50)
-        check_choice("correction", self.correction, act.CORRECTIONS)
-        check_int("seed", self.seed, 0)
-        check_int("randomizations", self.randomizations, 1, 10_000_000)
-
-    def replace(self, **changes) -> Config:
-        return Config(**(asdict(self) | changes))
-
-
-SCREENS = ("all", "positive", "significant")
 
 _ALPHABET = ("L", "M", "seed", "k", "band", "max_iter", "engine")
 STAGES = {

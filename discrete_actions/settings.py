@@ -15,8 +15,8 @@ from dataclasses import asdict, fields
 from pathlib import Path
 
 from .checks import DiscreteActionsError
+from .config import Config
 from .files import write_text
-from .pipeline import Config
 
 SCHEMA = "discrete-actions/settings/1"
 DEFAULT_PATH = Path("settings.json")
