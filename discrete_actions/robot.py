@@ -1,12 +1,14 @@
 """A Pioneer-1-like differential-drive robot in the pen, stepped every 10 ms (paper 3.1).
 
-Geometry and sensors follow docs/method.md, "Robot, world, controllers": a 500 x 400 mm base, wheelbase 0.33 m, wheel
-speeds in mm/s within [-400, 400], seven sonars at -90, -30, -15, 0, 15, 30, 90 degrees. The
-robot is driven *through the physics*: a kinematic "motor" body moves at the commanded velocity
-and pulls the robot with force-limited joints, so a wall or a heavy object simply stops it.
-The sensors are the robot's own odometry: wheel velocities from what the wheels actually did
-(a robot pinned against a wall reads near zero), with noise and a small calibration error, and
-a heading dead-reckoned from them, which therefore drifts.
+Geometry and sensors follow docs/method.md, "Robot, world, controllers": a 500 x 400 mm base,
+wheelbase 0.33 m, wheel speeds in mm/s within [-400, 400], seven sonars at -90, -30, -15, 0, 15,
+30, 90 degrees. The robot is driven *through the physics*: a kinematic "motor" body moves at
+the commanded velocity and pulls the robot with force-limited joints, so a wall or a heavy
+object simply stops it. The sensors are the robot's own odometry: wheel velocities from what
+the wheels actually did (a robot pinned against a wall reads near zero), with noise and a small
+calibration error, and a heading dead-reckoned from them, which therefore drifts. ``contact`` says whether the body
+touches a wall or an object (pymunk's contacts of the robot's body after the tick): the world's
+truth, like ``pose``, for scoring and counting bumps, never for the robot.
 
 Convention: r > l turns the robot left (counter-clockwise, positive rotational velocity).
 """
@@ -98,7 +100,8 @@ class SimState:
     sonar: tuple[float, ...]  # the held sonar ranges, metres
     next_sonar: int  # the transducer that fires next
     wander: tuple[float, ...]  # the drive's Ornstein-Uhlenbeck states
-    noise_index: tuple[int, int]  # (tick, sonar fire) positions in the current noise block
+    noise_index: int  # the tick's row in the current noise block
+    contact: bool  # the body touched a wall or an object in the last tick
     objects: tuple[tuple[float, ...], ...]  # per object: x, y, angle, vx, vy, angular velocity
 
 
@@ -108,7 +111,7 @@ class Simulator:
 
     After each step, ``sensors`` (the five recorded channels, see ``CHANNELS``), ``sonar``
     (seven ranges in metres) and ``pose`` (true x, y in metres and theta in radians, for plots
-    only: the robot itself never sees it) describe the new state; ``readings()`` gives the same
+    and scoring: the robot itself never sees it, nor ``contact``) describe the new state; ``readings()`` gives the same
     rows as plain tuples for a loop that records every tick. All randomness (layout, start,
     noise) comes from ``seed``. Two simulators are ``==`` only if they are the same object;
     compare ``state()`` to ask whether they are in the same state.
@@ -160,16 +163,13 @@ class Simulator:
         self._edge = [min(hl / max(abs(math.cos(a)), 1e-9), hw / max(abs(math.sin(a)), 1e-9)) for a in self._headings]
         self._sonar_filter = pymunk.ShapeFilter(mask=pymunk.ShapeFilter.ALL_MASKS() ^ CAT_ROBOT)
         self._next_sonar = 0
-        self._block = 0
         self._wander = [0.0, 0.0, 0.0, 0.0]
         self._wander_a = math.exp(-DT / spec.drive_wander_time)
         self._wander_c = math.sqrt(1.0 - self._wander_a**2)
         self._draw_noise()
         self._bind()
         self._sonar = [spec.sonar_max_range] * len(self._headings)
-        x, y, th = self._pose()
-        for j in range(len(self._headings)):
-            self._fire(j, x, y, th)
+        self._fire_ring()
 
     def step(self, r: float, l: float) -> None:
         """Command wheel speeds ``r``, ``l`` (mm/s, each in [-400, 400]) for one tick."""
@@ -211,13 +211,22 @@ class Simulator:
         self._sensors = (self._heading, r_m, l_m, (r_m + l_m) / 2, rot)
 
         n = len(self._headings)
-        for _ in range(self.robot.sonars_per_tick):
-            self._fire(self._next_sonar, x, y, th)
+        for noise in self._sonar_noise[k]:  # sonars_per_tick fires, each with its own draw
+            self._fire(self._next_sonar, x, y, th, noise)
             self._next_sonar = (self._next_sonar + 1) % n
         self._k = k + 1
 
     def place(self, x: float, y: float, theta: float) -> None:
-        """Lift the robot to pose (x, y, theta) at rest, as an operator would."""
+        """Lift the robot to pose (x, y, theta) at rest, as an operator would.
+
+        The whole sonar ring fires at the new pose, so ``sonar`` describes where the robot now
+        stands (a run started here sees its surroundings, not the old pose's), as after
+        ``reset``. ``contact`` keeps its value until the next ``step``.
+        """
+        self._move(x, y, theta)
+        self._fire_ring()
+
+    def _move(self, x: float, y: float, theta: float) -> None:
         size = self.pen.size
         x = check_float("x", x, 0.0, size)
         y = check_float("y", y, 0.0, size)
@@ -236,24 +245,34 @@ class Simulator:
         """A random pose where the robot touches nothing (for interventions)."""
         x0, y0, th0 = self.pose
         margin = max(self.robot.length, self.robot.width)
-        try:
+        try:  # trial poses move the body only: the robot stays, and its sonar with it
             for _ in range(attempts):
                 x, y = rng.uniform(margin, self.pen.size - margin, 2)
                 th = float(rng.uniform(-np.pi, np.pi))
-                self.place(float(x), float(y), th)
+                self._move(float(x), float(y), th)
                 if self.is_free():
                     return float(x), float(y), th
         finally:
-            self.place(x0, y0, th0)
+            self._move(x0, y0, th0)
         raise DiscreteActionsError("could not find a free place for the robot: the pen is too crowded")
 
     def readings(self) -> tuple[tuple[float, ...], tuple[float, ...], tuple[float, float, float]]:
         """This tick's ``sensors``, ``sonar`` and true ``pose`` as tuples of floats.
 
-        For a loop that records every tick (``experiences.run_experience``): it copies them
+        For a loop that records every tick (``experiences.record``): it copies them
         into its arrays, where the properties would build three NumPy arrays per tick.
         """
         return self._sensors, tuple(self._sonar), self._pose()
+
+    @property
+    def contact(self) -> bool:
+        """True if the robot's body touched a wall, a box or a disc in the last tick.
+
+        From pymunk's contacts of the body after ``step`` (its arbiters with contact points: the
+        shapes touch or overlap, by about 2 mm while it pushes a wall): what an observer of the
+        world sees, not a sensor the robot has. One C call per query when nothing touches.
+        """
+        return self._touching()
 
     def state(self) -> SimState:
         """The simulator's state now, as a frozen record (see ``SimState``)."""
@@ -268,7 +287,8 @@ class Simulator:
             sonar=tuple(self._sonar),
             next_sonar=self._next_sonar,
             wander=tuple(self._wander),
-            noise_index=(self._k, self._block),
+            noise_index=self._k,
+            contact=self._touching(),
             objects=tuple((*b.position, b.angle, *b.velocity, b.angular_velocity) for b in self.objects),
         )
 
@@ -291,7 +311,8 @@ class Simulator:
     def _draw_noise(self) -> None:
         spec = self.robot
         self._wheel_noise = self._noise_rng.normal(0.0, spec.wheel_noise, (NOISE_BLOCK, 2)).tolist()
-        self._sonar_noise = self._noise_rng.normal(0.0, spec.sonar_noise, NOISE_BLOCK).tolist()
+        # One row of sonars_per_tick draws per tick, indexed like the wheels' by the tick's row.
+        self._sonar_noise = self._noise_rng.normal(0.0, spec.sonar_noise, (NOISE_BLOCK, spec.sonars_per_tick)).tolist()
         self._wander_noise = self._noise_rng.normal(0.0, 1.0, (NOISE_BLOCK, 4)).tolist()
         self._k = 0
 
@@ -326,7 +347,27 @@ class Simulator:
         def ray(start: tuple[float, float], end: tuple[float, float]) -> float | None:
             return None if query(cs, start, end, 0.0, shape_filter, info) == null else info.alpha
 
+        # The body's arbiters (its current contacts), visited by a C callback of our own: pymunk's
+        # iterator builds an Arbiter object per contact (1.4 us a tick in contact, against 0.6).
+        each_arbiter, get_count = _lib.cpBodyEachArbiter, _lib.cpArbiterGetCount
+        touched: list[int] = []
+        try:
+            visit = _ffi.callback(
+                "void(cpBody *, cpArbiter *, void *)", lambda _body, arbiter, _data: touched.append(get_count(arbiter))
+            )
+            data = null
+        except (MemoryError, RuntimeError):  # pragma: no cover -- no C callbacks here: pymunk's
+            visit = _lib.ext_cpBodyArbiterIteratorFunc
+            data = _ffi.new_handle((body, lambda arbiter: touched.append(get_count(arbiter._arbiter)), (), {}))
+        self._arbiter_visit = (visit, data)  # kept alive with the simulator
+
+        def touching() -> bool:
+            touched.clear()
+            each_arbiter(cb, visit, data)
+            return any(touched)
+
         self._state, self._pose, self._angle, self._drive, self._ray = state, pose, (lambda: get_a(cb)), drive, ray
+        self._touching = touching
 
     def _bind_public(self) -> None:
         """The same calls through pymunk's public API."""
@@ -344,10 +385,22 @@ class Simulator:
             hit = space.segment_query_first(start, end, 0.0, self._sonar_filter)
             return None if hit is None else hit.alpha
 
-        self._state, self._pose, self._angle = state, (lambda: (*body.position, body.angle)), (lambda: body.angle)
-        self._drive, self._ray = drive, ray
+        def touching() -> bool:
+            points: list[int] = []
+            body.each_arbiter(lambda arbiter: points.append(len(arbiter.contact_point_set.points)))
+            return any(points)
 
-    def _fire(self, j: int, x: float, y: float, th: float) -> None:
+        self._state, self._pose, self._angle = state, (lambda: (*body.position, body.angle)), (lambda: body.angle)
+        self._drive, self._ray, self._touching = drive, ray, touching
+
+    def _fire_ring(self) -> None:
+        """Fire every transducer at the current pose, each with its own noise draw."""
+        x, y, th = self._pose()
+        noise = self._noise_rng.normal(0.0, self.robot.sonar_noise, len(self._headings)).tolist()
+        for j, e in enumerate(noise):
+            self._fire(j, x, y, th, e)
+
+    def _fire(self, j: int, x: float, y: float, th: float, noise: float) -> None:
         spec = self.robot
         a = th + self._headings[j]
         c, s = math.cos(a), math.sin(a)
@@ -355,6 +408,5 @@ class Simulator:
         rmax = spec.sonar_max_range
         alpha = self._ray((x + e * c, y + e * s), (x + (e + rmax) * c, y + (e + rmax) * s))
         d = rmax if alpha is None else alpha * rmax
-        self._block = (self._block + 1) % NOISE_BLOCK
-        d += self._sonar_noise[self._block]
+        d += noise
         self._sonar[j] = min(max(d, spec.sonar_min_range), rmax)

@@ -1,5 +1,6 @@
 """collect, the file format and its checks, and atomic writes."""
 
+import dataclasses
 import json
 import zipfile
 
@@ -165,7 +166,7 @@ def test_load_wrong_schema_and_missing_keys(small, tmp_path):
         d = {k: z[k] for k in z.files}
     d["schema"] = np.array("discrete-actions/experiences/999")
     np.savez(tmp_path / "schema.npz", **d)
-    with pytest.raises(DiscreteActionsError, match="schema"):
+    with pytest.raises(DiscreteActionsError, match="has schema 'discrete-actions/experiences/999'.*reads"):
         ex.load(tmp_path / "schema.npz")
     d["schema"] = np.array(ex.SCHEMA)
     del d["offsets"]
@@ -252,3 +253,121 @@ def test_interventions_are_recorded(small):
 def test_place_checks_its_input():
     with pytest.raises(DiscreteActionsError, match="x must be in"):
         Simulator(0).place(9.0, 1.0, 0.0)
+
+
+# -- schema 2: the world's truth per tick, each run's context ---------------------------------
+def test_collect_records_the_truth_fields(small):
+    total = small.offsets[-1]
+    assert small.schema == ex.SCHEMA
+    assert small.contact.shape == (total,) and small.contact.dtype == bool
+    assert small.command.shape == (total, 2)
+    owner = small.owner
+    for i in small.indices("wheels"):  # a wheels run is commanded its parameters, every tick
+        assert np.all(small.command[owner == i] == small.params[i])
+    for i in small.indices("null"):
+        assert np.all(small.command[owner == i] == 0.0)
+    varied = [np.ptp(small.command[owner == i], axis=0).max() for i in small.indices("open_space")]
+    assert max(varied) > 10  # open_space steers: its commands change within a run
+    assert np.all(small.pen_seed == small.pen_seed[0])  # collect keeps one pen
+    # A run continues from where the last one ended: its start is that run's last row.
+    carried_on = np.setdiff1d(np.arange(small.n - 1), small.meta["interventions"])
+    last = small.offsets[1:][carried_on] - 1
+    assert np.array_equal(small.start_pose[carried_on + 1], small.pose[last])
+    assert np.array_equal(small.start_sonar[carried_on + 1], small.sonar[last])
+    e = small.experience(3)
+    assert np.array_equal(e.contact, small.contact[owner == 3]) and e.pen_seed == small.pen_seed[3]
+    assert np.array_equal(e.start_pose, small.start_pose[3]) and e.command.shape == (len(e.samples), 2)
+
+
+def test_record_a_short_run_against_a_wall():
+    steady = RobotSpec(drive_wander=0.0, drive_wander_abs=0.0)
+    sim = Simulator(seed=0, pen=PenSpec(n_light=0, n_heavy=0), robot=steady)
+    sim.place(4.5, 2.5, 0.0)  # 0.23 m from the east wall, facing it
+    rec = ex.record(sim, Wheels(200, 200), 3.0)  # shorter than an experience: a practice run
+    assert rec.samples.shape == (300, 5) and rec.contact.shape == (300,) and rec.command.shape == (300, 2)
+    assert not rec.contact[:20].any() and rec.contact[-100:].all()
+    assert np.array_equal(rec.start_pose, [4.5, 2.5, 0.0]) and rec.pen_seed == 0
+    assert rec.start_sonar[3] == pytest.approx(0.23, abs=0.05)  # the front sonar saw the wall
+    with pytest.raises(DiscreteActionsError, match=r"duration must be in \[0.01, 3600"):
+        ex.record(sim, Wheels(100, 100), 0.0)
+    with pytest.raises(DiscreteActionsError, match="controller must be"):
+        ex.record(sim, "wheels", 1.0)  # type: ignore[arg-type]
+
+
+def test_save_load_schema_2_roundtrip(small, tmp_path):
+    back = ex.load(ex.save(small, tmp_path / "e.npz"))
+    assert back.schema == ex.SCHEMA
+    assert np.array_equal(back.contact, small.contact)
+    np.testing.assert_allclose(back.command, small.command, rtol=0, atol=1e-4)  # float32 on disk
+    np.testing.assert_allclose(back.start_pose, small.start_pose, rtol=0, atol=1e-5)
+    np.testing.assert_allclose(back.start_sonar, small.start_sonar, rtol=0, atol=1e-5)
+    assert np.array_equal(back.pen_seed, small.pen_seed) and back.pen_seed.dtype == np.int64
+    with np.load(tmp_path / "e.npz", allow_pickle=False) as z:
+        assert z["contact"].dtype == bool and z["command"].dtype == np.float32
+
+
+def v1_file(es, path):
+    """A schema-1 file as version 0.x wrote it: the v1 keys only."""
+    arrays = {
+        "schema": np.array(ex.SCHEMA_V1), "channels": np.array(es.channels), "dt": np.array(es.dt),
+        "controller": es.controller.astype("<U10"), "params": es.params, "offsets": es.offsets,
+        "samples": es.samples, "sonar": es.sonar.astype(np.float32), "pose": es.pose.astype(np.float32),
+        "seed": np.array(es.seed, dtype=np.int64), "meta": np.array(json.dumps(es.meta)),
+    }  # fmt: skip
+    assert set(arrays) == set(ex.KEYS_V1)
+    np.savez_compressed(path, **arrays)
+    return path
+
+
+def test_load_reads_schema_1_files_with_the_truth_unknown(small, tmp_path):
+    old = ex.load(v1_file(small, tmp_path / "v1.npz"))
+    assert old.schema == ex.SCHEMA_V1
+    for key in ex.TRUTH_KEYS:
+        assert getattr(old, key) is None, key
+    assert old.experience(0).contact is None and old.experience(0).pen_seed is None
+    assert np.array_equal(old.samples, small.samples) and list(old.controller) == list(small.controller)
+    assert np.array_equal(old.intervention, small.intervention)
+    # Saved again, it stays schema 1: what it does not know is not invented.
+    again = ex.save(old, tmp_path / "again.npz")
+    with np.load(again, allow_pickle=False) as z:
+        assert str(z["schema"]) == ex.SCHEMA_V1 and "contact" not in z.files
+
+
+def test_load_schema_2_needs_its_keys_and_types(small, tmp_path):
+    path = ex.save(small, tmp_path / "e.npz")
+    with np.load(path, allow_pickle=False) as z:
+        d = {k: z[k] for k in z.files}
+    np.savez(tmp_path / "no_contact.npz", **{k: v for k, v in d.items() if k != "contact"})
+    with pytest.raises(DiscreteActionsError, match="lacks the keys contact"):
+        ex.load(tmp_path / "no_contact.npz")
+    np.savez(tmp_path / "int_contact.npz", **(d | {"contact": d["contact"].astype(np.uint8)}))
+    with pytest.raises(DiscreteActionsError, match="contact must be bool"):
+        ex.load(tmp_path / "int_contact.npz")
+    np.savez(tmp_path / "short.npz", **(d | {"command": d["command"][:-1]}))
+    with pytest.raises(DiscreteActionsError, match=r"inconsistent: .*command must have shape"):
+        ex.load(tmp_path / "short.npz")
+
+
+def test_save_refuses_a_set_with_only_some_truth_fields(small, tmp_path):
+    partial = dataclasses.replace(small, command=None, pen_seed=None)
+    assert partial.schema is None
+    lacking = "with contact, start_pose, start_sonar but without command, pen_seed"
+    with pytest.raises(DiscreteActionsError, match=lacking):
+        ex.save(partial, tmp_path / "e.npz")
+    assert not (tmp_path / "e.npz").exists()
+
+
+def test_truth_fields_are_checked(small):
+    with pytest.raises(DiscreteActionsError, match="contact must be a"):
+        dataclasses.replace(small, contact=small.contact[:-1])
+    with pytest.raises(DiscreteActionsError, match=r"command must be finite wheel speeds in \[-400, 400\]"):
+        dataclasses.replace(small, command=small.command * 0 + 500.0)
+    with pytest.raises(DiscreteActionsError, match="pen_seed must be"):
+        dataclasses.replace(small, pen_seed=small.pen_seed - 10**12)
+    with pytest.raises(DiscreteActionsError, match="same length"):
+        ex.ExperienceSet.from_recordings([], ["wheels"], np.zeros((1, 2)))
+
+
+def test_intervention_flags_follow_meta(small):
+    flags = dataclasses.replace(small, meta=small.meta | {"interventions": [1, 4]}).intervention
+    assert flags.dtype == bool and np.flatnonzero(flags).tolist() == [1, 4]

@@ -126,11 +126,15 @@ def test_the_c_bindings_do_what_the_public_api_does():
     fast, public = Simulator(seed=5), Simulator(seed=5)
     public._bind_public()
     rng = np.random.default_rng(0)
-    for r, l in rng.uniform(-300, 300, (12, 2)):  # noqa: E741 -- through the pen, into objects and walls
-        for _ in range(100):
+    touched = 0
+    for r, l in rng.uniform(-300, 300, (20, 2)):  # noqa: E741 -- through the pen, into objects and walls
+        for _ in range(150):
             fast.step(r, l)
             public.step(r, l)
+            assert fast.contact == public.contact
+            touched += fast.contact
         assert fast.state() == public.state()
+    assert 0 < touched < 3000  # it bumped into things, and not all the time
     assert fast.sonar.min() < RobotSpec().sonar_max_range  # the rays hit things
     for _ in range(200):  # the ray itself, from random points in random directions
         x, y = rng.uniform(0.1, 4.9, 2)
@@ -191,3 +195,62 @@ def test_readings_are_the_public_properties():
     state = sim.state()
     assert state.sensors == sensors and state.sonar == sonar and state.pose == pose
     assert state.time == pytest.approx(0.5) and len(state.objects) == len(sim.objects)
+
+
+def test_every_sonar_fire_has_its_own_noise():
+    """Each fire draws its own noise: none repeats over 5000 fires (2500 ticks, two blocks of
+    noise), in particular not fire i + 1024, as when 1024 values served 2048 fires."""
+    sim = empty_pen_sim()
+    rmax = sim.robot.sonar_max_range
+    sim._ray = lambda start, end: 0.5  # every ray hits at half range: the readings are noise
+    fired = []
+    for _ in range(2500):
+        first = sim.state().next_sonar
+        sim.step(0.0, 0.0)
+        sonar = sim.sonar
+        fired += [sonar[(first + s) % 7] for s in range(sim.robot.sonars_per_tick)]
+    noise = np.array(fired) - 0.5 * rmax
+    assert noise.shape == (5000,)
+    assert len(np.unique(noise)) == 5000
+    assert not np.any(noise[:-1024] == noise[1024:])
+    assert np.std(noise) == pytest.approx(sim.robot.sonar_noise, rel=0.1)
+    assert abs(np.corrcoef(noise[:-1], noise[1:])[0, 1]) < 0.1  # independent draws
+
+
+def test_contact_follows_the_body_touching_a_wall():
+    sim = empty_pen_sim()
+    sim.place(4.0, 2.5, 0.0)  # facing the east wall, 0.73 m from it
+    gap = []  # the body's distance to the wall (its inner face, less the rounded corners)
+    touching = []
+    for t in range(900):
+        r = 200.0 if t < 600 else -200.0  # drive into the wall, push, back off
+        sim.step(r, r)
+        gap.append(sim.pen.size - 0.02 - sim.pose[0] - sim.robot.length / 2 - 0.005)
+        touching.append(sim.contact)
+    gap, touching = np.array(gap), np.array(touching)
+    assert not touching[:100].any() and not touching[-100:].any()
+    assert touching[450:600].all()  # pushing against the wall
+    assert np.all(gap[touching] < 0.005) and np.all(gap[~touching] > -0.005)
+    assert sim.state().contact == sim.contact
+
+
+def test_contact_with_objects():
+    sim = Simulator(seed=0, pen=PenSpec(n_light=0, n_heavy=1), robot=STEADY)
+    box = sim.objects[0]
+    x, y, _ = sim.pose
+    box.position, box.angle = (x + 0.6, y), 0.0
+    face(sim, 0.0)
+    touching = []
+    for _ in range(400):
+        sim.step(150, 150)
+        touching.append(sim.contact)
+    assert not touching[0] and all(touching[-100:])  # reached the box and stays against it
+
+
+def test_place_fires_the_ring_at_the_new_pose():
+    sim = empty_pen_sim()
+    sim.place(4.0, 2.5, 0.0)  # no step: the readings are already the new pose's
+    front = sim.pen.size - 0.02 - 4.0 - sim.robot.length / 2
+    assert sim.sonar[3] == pytest.approx(front, abs=0.05)
+    sim.place(1.0, 2.5, math.pi)  # facing the west wall
+    assert sim.sonar[3] == pytest.approx(1.0 - 0.02 - sim.robot.length / 2, abs=0.05)
