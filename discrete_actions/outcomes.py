@@ -6,9 +6,21 @@ another controller), and d = p(C | P) - p(C | not P).
 
 The windows of one experience are not independent, so the default test randomizes over whole
 experiences: the controller labels are shuffled among the experiences R times and d is
-recomputed; the two-sided p-value is (1 + #{|d*| >= |d|}) / (1 + R) (Cohen, *Empirical Methods
-for AI*). The naive 2 x 2 G-test on window counts is offered to show why it is far too
-confident: it treats a 15 s run as 30 independent observations.
+recomputed (Cohen, *Empirical Methods for AI*). The sign test is two one-sided randomization
+tests (METHOD section 4, revised),
+
+    p+ = (1 + #{d* >= d}) / (1 + R),   p- = (1 + #{d* <= d}) / (1 + R),   p = min(1, 2 min(p+, p-)),
+
+and the sign is the tail that rejects: ``+`` where p < alpha and p+ < p-, ``-`` where p < alpha
+and p- < p+. Why not |d|: with groups of 96 and 24 runs the null distribution of d is lopsided
+(one heavy run landing in the small group makes d* large), so |d*| >= |d| counts the wrong
+tail's outliers against a positive d.
+
+``best_p`` and ``min_runs`` compute the power limit of any experience-level test: an outcome
+seen in K runs, all of one controller, can do no better than C(n_P, K) / C(n, K).
+
+The naive 2 x 2 G-test on window counts is offered to show why it is far too confident: it
+treats a 15 s run as 30 independent observations. Its sign is the sign of d.
 """
 
 from __future__ import annotations
@@ -26,20 +38,36 @@ TIE_TOL = 1e-12
 
 @dataclass(frozen=True)
 class CentroidTests:
-    """Per controller (rows, ``controllers`` order) and centroid (columns): d and p-values."""
+    """Per controller (rows, ``controllers`` order) and centroid (columns): d and p-values.
+
+    ``p`` is the two-sided p-value. For the randomization test, ``p_plus`` and ``p_minus`` are
+    its two one-sided p-values (p = min(1, 2 min(p+, p-)), METHOD section 4); for the G-test
+    they are None and the sign is the sign of d.
+    """
 
     controllers: tuple[str, ...]
     d: np.ndarray  # (n_controllers, k)
     p: np.ndarray  # (n_controllers, k)
     test: str
+    p_plus: np.ndarray | None = None  # (n_controllers, k): d* >= d
+    p_minus: np.ndarray | None = None  # (n_controllers, k): d* <= d
 
     def signs(self, alpha: float) -> np.ndarray:
-        """'+', '-' or '0' per (controller, centroid): the sign of d where p < alpha."""
+        """'+', '-' or '0' per (controller, centroid) at ``alpha`` (paper 2.2).
+
+        Randomization: the tail that rejects (p+ < p- gives '+'). The two one-sided p-values
+        cannot both be small (every d* lies in one tail or the other), so where p < alpha < 1/2
+        exactly one tail is the smaller. G-test: the sign of d.
+        """
         alpha = check_float("alpha", alpha, 0.0, 1.0, open_lo=True, open_hi=True)
         out = np.full(self.d.shape, "0", dtype="<U1")
         sig = self.p < alpha
-        out[sig & (self.d > 0)] = "+"
-        out[sig & (self.d < 0)] = "-"
+        if self.p_plus is None or self.p_minus is None:
+            up, down = self.d > 0, self.d < 0
+        else:
+            up, down = self.p_plus < self.p_minus, self.p_minus < self.p_plus
+        out[sig & up] = "+"
+        out[sig & down] = "-"
         return out
 
     def positive(self, controller: str, alpha: float) -> np.ndarray:
@@ -72,9 +100,11 @@ def test_centroids(
     randomizations: int = 5000,
     seed: int | np.random.Generator = 0,
 ) -> CentroidTests:
-    """Test every centroid against every controller present in ``controller``.
+    """Test every centroid against every controller present in ``controller`` (paper 2.2).
 
-    ``n`` is the (n_experiences, k) window-count matrix from ``counts``.
+    ``n`` is the (n_experiences, k) window-count matrix from ``counts``. ``randomization``
+    (default): two one-sided randomization tests over whole experiences, R = ``randomizations``
+    label shuffles, ties within ``TIE_TOL``; ``gtest``: the 2 x 2 G-test on window counts.
     """
     test = check_choice("test", test, TESTS)
     R = check_int("randomizations", randomizations, 1, 10_000_000)
@@ -84,15 +114,21 @@ def test_centroids(
         p = np.stack([_gtest(controller == c, n) for c in names])
         return CentroidTests(names, d, p, test)
     rng = np.random.default_rng(seed)
-    exceed = np.zeros_like(d)
+    above = np.zeros_like(d)  # d* >= d, within TIE_TOL
+    below = np.zeros_like(d)  # d* <= d, within TIE_TOL
     done = 0
     while done < R:  # in batches, to bound memory
         batch = min(1000, R - done)
         perms = rng.permuted(np.broadcast_to(controller, (batch, len(controller))), axis=1)
         for i, c in enumerate(names):
-            exceed[i] += np.sum(np.abs(_d(perms == c, n)) >= np.abs(d[i]) - TIE_TOL, axis=0)
+            d_star = _d(perms == c, n)
+            above[i] += np.sum(d_star >= d[i] - TIE_TOL, axis=0)
+            below[i] += np.sum(d_star <= d[i] + TIE_TOL, axis=0)
         done += batch
-    return CentroidTests(names, d, (1 + exceed) / (1 + R), test)
+    p_plus, p_minus = (1 + above) / (1 + R), (1 + below) / (1 + R)
+    # Two one-sided tests at alpha / 2 each (Bonferroni): valid whatever the null's shape.
+    p = np.minimum(1.0, 2 * np.minimum(p_plus, p_minus))
+    return CentroidTests(names, d, p, test, p_plus, p_minus)
 
 
 def _gtest(member: np.ndarray, n: np.ndarray) -> np.ndarray:
@@ -136,3 +172,36 @@ def shares(n: np.ndarray, controller: np.ndarray, name: str) -> tuple[np.ndarray
     mine = np.asarray(controller) == name
     inside, outside = n[mine].sum(axis=0), n[~mine].sum(axis=0)
     return inside / max(inside.sum(), 1), outside / max(outside.sum(), 1)
+
+
+def best_p_value(K: int, n_P: int, n: int) -> float:
+    """The smallest one-sided p any experience-level test can give an outcome seen in ``K``
+    runs, all of them run with one controller that has ``n_P`` of the ``n`` runs (METHOD 4).
+
+    Shuffling the controller labels puts all K runs under that controller with probability
+    C(n_P, K) / C(n, K), the hypergeometric probability of K successes in K draws; no
+    arrangement of the labels is more extreme than that one. (For d pooled over windows the
+    limit is approximate, as runs differ in length; a randomization p is also never below
+    1 / (1 + R).)
+    """
+    n = check_int("n", n, 1)
+    n_P = check_int("n_P", n_P, 1, n)
+    K = check_int("K", K, 1, n_P)
+    return float(stats.hypergeom(M=n, n=n_P, N=K).pmf(K))
+
+
+def min_runs(n_P: int, n: int, alpha: float = 0.01, tails: int = 1) -> int | None:
+    """The smallest K whose best p (``best_p_value``), times ``tails``, is below ``alpha``.
+
+    ``tails=1`` is a one-sided test; ``tails=2`` is the package's sign test, whose
+    p = min(1, 2 min(p+, p-)) doubles the better tail. None if no K <= n_P gets there (e.g.
+    n_P = n). With 96 wheels runs of 120 at alpha = 0.01: 19 one-sided, 22 for the sign test.
+    """
+    n = check_int("n", n, 1)
+    n_P = check_int("n_P", n_P, 1, n)
+    alpha = check_float("alpha", alpha, 0.0, 1.0, open_lo=True, open_hi=True)
+    tails = check_int("tails", tails, 1, 2)
+    K = np.arange(1, n_P + 1)
+    best = tails * stats.hypergeom(M=n, n=n_P, N=K).pmf(K)
+    hits = np.flatnonzero(best < alpha)
+    return int(K[hits[0]]) if hits.size else None

@@ -271,3 +271,114 @@ def test_window_count_matches_the_starts(planted):
         assert lseq.n_windows(planted.es, L) == len(lseq.valid_starts(planted.es, L))
     with pytest.raises(DiscreteActionsError, match="L must be at most 600"):
         lseq.n_windows(planted.es, 601)
+
+
+# -- the sign test: two one-sided randomization tests (METHOD section 4, revised) ------------------
+def real_looking_counts(seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
+    """Window counts shaped like the shipped set's: 96/12/12 runs of 20-39 windows, k = 8
+    outcomes of unequal frequency, each run dominated by a few, the controllers different."""
+    rng = np.random.default_rng(seed)
+    controller = np.array(["wheels"] * 96 + ["null"] * 12 + ["open_space"] * 12)[rng.permutation(120)]
+    base = {"wheels": np.array([4, 1, 4, 3, 3, 3, 3, 1.0]), "null": np.array([0.2, 10, 0.2, 0.2, 0, 0, 0, 0.1])}
+    base["open_space"] = np.array([1, 0.5, 1, 2, 1, 1, 1, 6.0])
+    n = np.zeros((120, 8), dtype=np.int64)
+    for i, c in enumerate(controller):
+        shares = rng.dirichlet(0.3 * base[c] / base[c].mean() + 1e-3)
+        n[i] = rng.multinomial(rng.integers(20, 40), shares)
+    return n, controller
+
+
+def test_one_sided_sign_test_is_calibrated_on_label_shuffles():
+    """Null data: the controller labels of real-looking counts shuffled. Rejection rate at
+    alpha = 0.05 at most alpha + 3 standard errors (and not absurdly conservative). The tests
+    within one shuffle share their data, so the standard error is that of the per-shuffle
+    rates (at least the binomial one)."""
+    n, controller = real_looking_counts(0)
+    alpha, shuffles = 0.05, 250
+    rng = np.random.default_rng(1)
+    rates = np.empty(shuffles)
+    for s in range(shuffles):
+        res = outcomes.test_centroids(n, rng.permutation(controller), "randomization", 499, rng)
+        assert np.allclose(res.p, np.minimum(1, 2 * np.minimum(res.p_plus, res.p_minus)))
+        rates[s] = np.mean(res.p < alpha)
+    rate = rates.mean()
+    se = max(rates.std(ddof=1), np.sqrt(alpha * (1 - alpha) / n.shape[1])) / np.sqrt(shuffles)
+    assert rate <= alpha + 3 * se
+    assert rate >= alpha / 2  # a p-value stuck near 1 would pass the upper bound
+
+
+def test_one_sided_tail_reaches_the_power_limit_and_the_two_sided_d_does_not():
+    """K = 20 equal-length runs, all wheels, are the only ones with outcome 0: d* >= d exactly
+    when all 20 land among the 96 wheels runs, so p+ = C(96, 20) / C(120, 20)."""
+    K, R = 20, 20000
+    controller = np.array(["wheels"] * 96 + ["null"] * 24)
+    n = np.zeros((120, 2), dtype=np.int64)
+    n[:, 1] = 30
+    n[:K] = [30, 0]
+    ct = outcomes.test_centroids(n, controller, randomizations=R, seed=0)
+    best = outcomes.best_p_value(K, 96, 120)
+    assert abs(ct.p_plus[0, 0] - best) <= 4 * np.sqrt(best / R) + 1 / R
+    assert ct.p[0, 0] == pytest.approx(2 * ct.p_plus[0, 0])
+    assert ct.p_minus[0, 0] == 1.0
+    # The old |d| statistic: with k of the 20 runs among the wheels runs, d*(k) = k/96 - (20-k)/24,
+    # and |d*| >= d also for k <= 12 (the outcome crowding the small group): p = 0.028, more
+    # than the doubled one-sided p = 0.015.
+    h = stats.hypergeom(M=120, n=96, N=K)
+    k = np.arange(K + 1)
+    old_p = h.pmf(k)[np.abs(k / 96 - (K - k) / 24) >= ct.d[0, 0] - 1e-12].sum()
+    assert old_p == pytest.approx(h.pmf(K) + h.cdf(12))
+    assert old_p > ct.p[0, 0] + 4 * np.sqrt(best / R)
+    assert list(ct.signs(0.05)[0]) == ["+", "-"] and list(ct.signs(0.01)[0]) == ["0", "0"]
+
+
+def test_signs_are_the_rejecting_tail_and_gtest_signs_follow_d():
+    n, controller = real_looking_counts(3)
+    ct = outcomes.test_centroids(n, controller, randomizations=2000, seed=0)
+    signs = ct.signs(0.05)
+    assert np.all((signs == "+") == ((ct.p < 0.05) & (ct.p_plus < ct.p_minus)))
+    assert np.all((signs == "-") == ((ct.p < 0.05) & (ct.p_minus < ct.p_plus)))
+    assert np.all(ct.d[signs == "+"] > 0) and np.all(ct.d[signs == "-"] < 0)
+    assert (signs != "0").sum() >= 3  # the controllers differ by construction
+    g = outcomes.test_centroids(n, controller, "gtest")
+    assert g.p_plus is None
+    gs = g.signs(0.05)
+    assert np.all((gs == "+") == ((g.p < 0.05) & (g.d > 0)))
+
+
+def test_a_centroid_nobody_shows_is_neutral_with_p_one():
+    n, controller = real_looking_counts(4)
+    n[:, 7] = 0
+    ct = outcomes.test_centroids(n, controller, randomizations=300, seed=0)
+    assert np.all(ct.p[:, 7] == 1.0) and np.all(ct.signs(0.5)[:, 7] == "0")
+
+
+# -- the power limit, computed ---------------------------------------------------------------------
+def test_best_p_value_and_min_runs():
+    from scipy.special import comb
+
+    assert outcomes.best_p_value(19, 96, 120) == pytest.approx(comb(96, 19, exact=True) / comb(120, 19, exact=True))
+    assert outcomes.best_p_value(1, 96, 120) == pytest.approx(0.8)
+    assert outcomes.min_runs(96, 120, 0.01) == 19
+    assert outcomes.min_runs(96, 120, 0.01, tails=2) == 22
+    assert outcomes.best_p_value(18, 96, 120) >= 0.01 > outcomes.best_p_value(19, 96, 120)
+    assert outcomes.min_runs(120, 120) is None  # one controller only: nothing to compare with
+    assert outcomes.min_runs(12, 120, 0.01) == 2  # a rare controller is easy to tell apart
+    with pytest.raises(DiscreteActionsError, match="K must be in"):
+        outcomes.best_p_value(97, 96, 120)
+    with pytest.raises(DiscreteActionsError, match="n_P must be in"):
+        outcomes.min_runs(121, 120)
+    with pytest.raises(DiscreteActionsError, match="tails must be in"):
+        outcomes.min_runs(96, 120, tails=3)
+
+
+def test_docs_state_the_computed_power_numbers():
+    """docs/method.md quotes the power limit; it must be the computed one."""
+    import re
+    from pathlib import Path
+
+    text = " ".join((Path(__file__).parents[1] / "docs" / "method.md").read_text().split())
+    one = re.search(r"below 0\.01 only from K >= (\d+) for a one-sided test", text)
+    two = re.search(r"the package's sign test\b.*? needs K >= (\d+)", text)
+    assert one and int(one.group(1)) == outcomes.min_runs(96, 120, 0.01)
+    assert two and int(two.group(1)) == outcomes.min_runs(96, 120, 0.01, tails=2)
+    assert "21" not in re.findall(r"K >= (\d+)", text)
