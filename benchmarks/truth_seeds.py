@@ -44,7 +44,9 @@ def study(seed: int) -> str:
             plus = res.centroid_tests.positive("wheels", res.config.alpha)
             lines.append(f"sign test (experience level, 0.01): wheels + centroids {list(map(int, plus))}")
         lines += ["", f"{method}: {len(res.actions)} actions, {len(tested)} centroids tested", ""]
-        lines.append("| C | name | outcome name | cells | KL p | Holm | BH | distinctive in cells | exp. purity | recall |")
+        lines.append(
+            "| C | name | outcome name | cells | KL p | Holm | BH | distinctive in cells | exp. purity | recall |"
+        )
         lines.append("|---|---|---|---|---|---|---|---|---|---|")
         for a in res.actions:
             s = truth.score_action(a, res, es, names)
