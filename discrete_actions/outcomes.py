@@ -16,7 +16,7 @@ and p- < p+. Why not |d|: with groups of 96 and 24 runs the null distribution of
 (one heavy run landing in the small group makes d* large), so |d*| >= |d| counts the wrong
 tail's outliers against a positive d.
 
-``best_p`` and ``min_runs`` compute the power limit of any experience-level test: an outcome
+``best_p_value`` and ``min_runs`` compute the power limit of any experience-level test: an outcome
 seen in K runs, all of one controller, can do no better than C(n_P, K) / C(n, K).
 
 The naive 2 x 2 G-test on window counts is offered to show why it is far too confident: it
