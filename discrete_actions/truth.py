@@ -116,7 +116,10 @@ def true_motions(es: ExperienceSet, wheelbase: float | None = None) -> tuple[Tru
     out = []
     for i in range(es.n):
         a, z = es.offsets[i], es.offsets[i + 1]
-        out.append(true_motion(es.pose[a:z], None if contact is None else contact[a:z], es.dt, b))
+        try:
+            out.append(true_motion(es.pose[a:z], None if contact is None else contact[a:z], es.dt, b))
+        except DiscreteActionsError as e:
+            raise DiscreteActionsError(f"experience {i}: {e}") from None
     return tuple(out)
 
 

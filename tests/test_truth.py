@@ -85,6 +85,9 @@ def test_true_motion_rejects_bad_input():
         truth.true_motion(drive(100, 100), np.zeros(1500), DT, B)
     with pytest.raises(DiscreteActionsError, match="wheelbase must be in"):
         truth.true_motion(drive(100, 100), None, DT, 0.0)
+    short = SimpleNamespace(n=2, offsets=np.array([0, 1500, 1550]), pose=drive(100, 100, T=1550), dt=DT)
+    with pytest.raises(DiscreteActionsError, match="experience 1: pose must have shape"):
+        truth.true_motion_names(short)
 
 
 def planted_es(commands, contact_runs=()):
