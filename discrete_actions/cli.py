@@ -1,9 +1,9 @@
 """The command line: ``python -m discrete_actions COMMAND ...``.
 
 Commands: ``simulate`` records an experience set, ``summary`` describes one, ``reproduce``
-runs the method, ``course`` copies the notebooks for a class, ``doctor`` checks the
-installation. Every error in the input is one line on stderr and a non-zero exit, never a
-traceback.
+runs the method, ``sweep`` runs it over many seeds and settings (its options and main are in
+sweep.py), ``course`` copies the notebooks for a class, ``doctor`` checks the installation.
+Every error in the input is one line on stderr and a non-zero exit, never a traceback.
 """
 
 from __future__ import annotations
@@ -88,6 +88,10 @@ def build_parser() -> argparse.ArgumentParser:
     doc = sub.add_parser("doctor", help="check the installation: versions, widgets, numba cache, data")
     doc.add_argument("--lab-settings", action="store_true",
                      help="first set JupyterLab's windowing mode to 'defer' in this environment")  # fmt: skip
+
+    from . import sweep  # its options and main live there
+
+    sweep.add_parser(sub)
     return parser
 
 
@@ -106,6 +110,10 @@ def main(argv: Sequence[str] | None = None) -> int:
             return _course(args)
         if args.command == "doctor":
             return _doctor(args.lab_settings)
+        if args.command == "sweep":
+            from . import sweep
+
+            return sweep.main(args)
     except DiscreteActionsError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2

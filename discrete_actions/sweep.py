@@ -1,0 +1,1127 @@
+"""Sweeps: the method over many data seeds and settings, on one machine or a Dask cluster.
+
+    python -m discrete_actions sweep --seeds 0-19 --k 6,8,10 --shuffles 5 --out sweep-out
+
+The sweep is the Cartesian product of the values given, around the defaults of ``Config``.
+
+**Tasks.** One task is one (data seed, clustering settings L, M, k, band, engine). It gets that
+seed's experience set, clusters it once, and inside the task evaluates every grid, alpha,
+correction and method value, on the real data (shuffle 0) and on every parameter shuffle
+j = 1..N. One ``Pipeline`` per task, so the clustering, the tokens and the distinctive
+experiences are computed once and shared by all those evaluations (common random numbers:
+every grid, alpha and correction sees the same alphabet). Each evaluation is one row.
+
+**Seeds.** Data seed s is ``experiences.collect(s)``. The pipeline's own ``Config.seed`` is
+``--seed`` S (so a row with the default settings is what ``reproduce --seed S`` gives on
+that data set); shuffle j > 0 permutes the wheels parameters with a Generator from
+``numpy.random.SeedSequence([S, s, j])``. No random number comes from a worker's state, from
+Python's salted ``hash`` or from the order tasks finish in, so results.csv is the same byte
+for byte whatever the backend, the number of workers and the order of completion.
+
+**Parallelism.** joblib is the one parallel API: its ``loky`` backend on this machine (the
+default; one worker runs in this process), or its Dask backend on a ``distributed``
+LocalCluster this command starts and stops (``--backend dask --workers N``) or on an existing
+cluster (``--scheduler tcp://host:port``). dask and distributed are the optional extra
+``pip install 'discrete-actions[sweep]'``.
+
+**Only the client writes DIR** (a cluster has no shared disk). The data sets are simulated
+first, one job per missing seed; the workers return the arrays and the client caches them as
+``DIR/data/seed-S.npz``. The client then sends each task its data set and the worker returns
+the task's rows, which the client writes atomically to ``DIR/tasks/<task>.json`` as each task
+finishes. An interrupted sweep (Ctrl-C, a killed worker, a lost cluster) keeps those files,
+and the same command computes only what is missing. A task that raises is recorded in
+``DIR/failures.csv`` and the others go on. At the end (and on every resume) the task files are
+merged into ``DIR/results.csv``, ``DIR/timings.csv`` and ``DIR/summary.md``.
+``DIR/sweep.json`` records the settings: the same DIR with other settings is refused unless
+``--force`` (which deletes the old sweep's files first; results are never mixed).
+
+Test hook: the environment variable ``DISCRETE_ACTIONS_SWEEP_TEST`` is read by the client
+(and passed to the tasks, so it reaches a remote cluster too): ``fail=<task id>`` makes that
+task raise, ``sleep=<seconds>`` makes every task wait that long first (so a test can stop a
+sweep half way). Items are separated by ``;``. It changes no result and is not a setting.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import importlib.util
+import io
+import itertools
+import json
+import math
+import os
+import shutil
+import socket
+import sys
+import tempfile
+import time
+import traceback
+from collections.abc import Iterable, Iterator, Sequence
+from dataclasses import asdict, dataclass, field, fields
+from datetime import datetime, timezone
+from pathlib import Path
+
+import numpy as np
+
+from .checks import DiscreteActionsError, check_choice, check_float, check_int
+from .files import write_text
+
+SCHEMA = "discrete-actions/sweep/1"
+METHODS = ("paper", "all-centroids")
+BACKENDS = ("loky", "dask")
+ENGINES = ("numba", "tslearn")  # alphabet.ENGINES, repeated so `sweep --help` needs no numba import
+CORRECTIONS = ("none", "holm", "bh")  # actions.CORRECTIONS
+TEST_HOOK = "DISCRETE_ACTIONS_SWEEP_TEST"
+INSTALL_HINT = "pip install 'discrete-actions[sweep]' (or: pip install 'dask[distributed]')"
+SCHEDULER_TIMEOUT = 5.0  # seconds to reach a --scheduler before giving up
+STAGES = ("sequences", "alphabet", "tokens", "centroid_tests", "distinctive", "grid_test", "null_ranks")
+
+# results.csv: one row per (task, grid, alpha, correction, method, shuffle). The order here is
+# the column order; the texts are the CLI help's and the README's.
+RESULT_COLUMNS: dict[str, str] = {
+    "data_seed": "the experience set: experiences.collect(data_seed)",
+    "shuffle": "0 = the real data; j > 0 = wheels parameters permuted (SeedSequence([seed, data_seed, j]))",
+    "L": "L-sequence length (samples)",
+    "M": "L-sequences sampled for clustering",
+    "k": "number of centroids",
+    "band": "Sakoe-Chiba radius, or none (full DTW)",
+    "engine": "DTW engine",
+    "method": "paper (G-test screen, + centroids) or all-centroids (randomization test, every centroid)",
+    "grid": "grid cells per axis",
+    "alpha": "significance level",
+    "correction": "multiple-comparison correction of the actions' p-values (none, holm, bh)",
+    "seed": "--seed S: the pipeline's Config.seed and the root of the shuffles' seeds",
+    "randomizations": "randomizations R of every randomization test",
+    "wheels": "wheels runs per experience set",
+    "null": "null runs per experience set",
+    "open_space": "open-space runs per experience set",
+    "durations": "run durations drawn from this range (s)",
+    "tested": "centroids whose KL grid test was run (at least one distinctive wheels experience)",
+    "actions": "discrete actions found",
+    "names": "distinct motion names among them",
+    "labels": "the actions' motion names, most significant first (JSON list)",
+    "p_values": "the actions' KL p-values after the correction, in the same order (JSON list)",
+    "holm": "tested centroids whose raw KL p-value survives Holm at alpha",
+    "bh": "tested centroids whose raw KL p-value survives Benjamini-Hochberg at alpha",
+    "experience_purity": "mean over the actions of the share of their experiences whose true motion is the "
+    "action's (truth.score_action); empty without actions",
+    "recall": "mean over the actions of the share of that motion's experiences the action covers; empty "
+    "without actions",
+}
+TIMING_COLUMNS: dict[str, str] = {
+    "run": "which invocation of the command computed it (1, 2, ... on resumes)",
+    "kind": "simulate (one data seed) or task (one clustering and its evaluations)",
+    "task": "task id (or seed-S for a simulation)",
+    "data_seed": "the data seed",
+    "host": "the worker's host name",
+    "pid": "the worker's process id",
+    "started": "start time, UTC ISO 8601",
+    "seconds": "wall time in the worker",
+    "rows": "rows of results.csv the task gave",
+    **{stage: f"seconds in the pipeline's {stage} stage" for stage in STAGES},
+}
+FAILURE_COLUMNS = ("run", "kind", "task", "data_seed", "error", "traceback")
+
+
+# -- parsing the command line's lists ----------------------------------------------------------
+def parse_seeds(text: str | Iterable[int], flag: str = "--seeds") -> tuple[int, ...]:
+    """Data seeds from ``0-9,20,31`` (inclusive ranges and/or commas) or an iterable of ints."""
+    if not isinstance(text, str):
+        seeds = tuple(check_int(flag, s, 0, 2**32 - 1) for s in text)
+    else:
+        seeds = ()
+        for part in text.split(","):
+            part = part.strip()
+            lo, sep, hi = part.partition("-")
+            try:
+                a = int(lo)
+                b = int(hi) if sep else a
+            except ValueError:
+                raise DiscreteActionsError(
+                    f"{flag} must be seeds >= 0 as ranges and/or commas (e.g. 0-9,20,31), got {text!r}"
+                ) from None
+            if b < a:
+                raise DiscreteActionsError(f"{flag} range {part!r} is reversed or empty: LOW-HIGH needs LOW <= HIGH")
+            seeds += tuple(check_int(flag, s, 0, 2**32 - 1) for s in range(a, b + 1))
+    if not seeds:
+        raise DiscreteActionsError(f"{flag} must name at least one seed, got {text!r}")
+    repeated = sorted({s for s in seeds if seeds.count(s) > 1})
+    if repeated:
+        raise DiscreteActionsError(f"{flag} lists seed(s) {', '.join(map(str, repeated))} more than once")
+    return seeds
+
+
+def _split(text: str | Sequence | object, flag: str) -> list:
+    if isinstance(text, str):
+        items = [t.strip() for t in text.split(",")]
+        if not all(items):
+            raise DiscreteActionsError(f"{flag} must be comma-separated values, got {text!r}")
+        return items
+    if isinstance(text, (list, tuple)):
+        if not text:
+            raise DiscreteActionsError(f"{flag} must have at least one value")
+        return list(text)
+    return [text]
+
+
+def _ints(text, flag: str, lo: int, hi: int) -> tuple[int, ...]:
+    out = []
+    for item in _split(text, flag):
+        try:
+            v = int(item) if isinstance(item, str) else item
+        except ValueError:
+            raise DiscreteActionsError(f"{flag} must be integers in [{lo}, {hi}], got {item!r}") from None
+        out.append(check_int(flag, v, lo, hi))
+    return _distinct(tuple(out), flag)
+
+
+def _floats(text, flag: str) -> tuple[float, ...]:
+    values = tuple(check_float(flag, v, 0.0, 1.0, open_lo=True, open_hi=True) for v in _split(text, flag))
+    return _distinct(values, flag)
+
+
+def _choices(text, flag: str, choices: tuple[str, ...]) -> tuple[str, ...]:
+    return _distinct(tuple(check_choice(flag, v, choices) for v in _split(text, flag)), flag)
+
+
+def _bands(text, flag: str = "--band") -> tuple[int | None, ...]:
+    out: list[int | None] = []
+    for item in _split(text, flag):
+        if item is None or (isinstance(item, str) and item.lower() == "none"):
+            out.append(None)
+            continue
+        try:
+            v = int(item) if isinstance(item, str) else item
+        except ValueError:
+            raise DiscreteActionsError(f"{flag} must be integer radii >= 0 or 'none', got {item!r}") from None
+        out.append(check_int(flag, v, 0, 100_000))
+    return _distinct(tuple(out), flag)
+
+
+def _distinct(values: tuple, flag: str) -> tuple:
+    repeated = sorted({str(v) for v in values if values.count(v) > 1})
+    if repeated:
+        raise DiscreteActionsError(f"{flag} lists {', '.join(repeated)} more than once")
+    return values
+
+
+def _durations(text, flag: str = "--durations") -> tuple[float, float]:
+    items = _split(text, flag)
+    if len(items) != 2:
+        raise DiscreteActionsError(f"{flag} must be LOW,HIGH seconds in [10, 20], got {text!r}")
+    lo, hi = (check_float(flag, v, 10.0, 20.0) for v in items)
+    if lo > hi:
+        raise DiscreteActionsError(f"{flag} must be LOW,HIGH with LOW <= HIGH, got {text!r}")
+    return lo, hi
+
+
+# -- the sweep's settings, its tasks and rows ---------------------------------------------------
+def method_fields(method: str) -> dict[str, str]:
+    """The ``Config`` fields of a ``--method`` value: the one place that maps them.
+
+    ``paper``: the paper's screen, a window-level G-test and only the controller's ``+``
+    centroids. ``all-centroids``: the package's default, the experience-level randomization
+    test and every centroid (docs/method.md says why).
+    """
+    method = check_choice("--method", method, METHODS)
+    if method == "paper":
+        return {"test": "gtest", "screen": "significant"}
+    return {"test": "randomization", "screen": "all"}
+
+
+@dataclass(frozen=True)
+class Task:
+    """One unit of work: a data seed and the settings of one clustering."""
+
+    data_seed: int
+    L: int
+    M: int
+    k: int
+    band: int | None
+    engine: str
+
+    @property
+    def id(self) -> str:
+        """A file-name-safe name, the same on every machine."""
+        band = "none" if self.band is None else self.band
+        return f"seed-{self.data_seed}_L-{self.L}_M-{self.M}_k-{self.k}_band-{band}_{self.engine}"
+
+    def sort_key(self) -> tuple:
+        return (self.data_seed, self.L, self.M, self.k, -1 if self.band is None else self.band, self.engine)
+
+
+@dataclass(frozen=True)
+class Sweep:
+    """A sweep's settings: lists of values, whose Cartesian product is swept.
+
+    Every check names the command line's flag, so the CLI can print it as it is.
+    """
+
+    seeds: tuple[int, ...]
+    seed: int = 0
+    shuffles: int = 0
+    method: tuple[str, ...] = ("all-centroids",)
+    L: tuple[int, ...] = (50,)
+    M: tuple[int, ...] = (2400,)
+    k: tuple[int, ...] = (8,)
+    band: tuple[int | None, ...] = (None,)
+    engine: tuple[str, ...] = ("numba",)
+    grid: tuple[int, ...] = (6,)
+    correction: tuple[str, ...] = ("none",)
+    alpha: tuple[float, ...] = (0.01,)
+    randomizations: int = 5000
+    wheels: int = 96
+    null: int = 12
+    open_space: int = 12
+    durations: tuple[float, float] = (10.0, 20.0)
+
+    def __post_init__(self) -> None:
+        # Normalise (lists from a notebook, strings from the CLI) and check, naming the flag.
+        set_ = object.__setattr__
+        set_(self, "seeds", parse_seeds(self.seeds))
+        set_(self, "seed", check_int("--seed", self.seed, 0, 2**32 - 1))
+        set_(self, "shuffles", check_int("--shuffles", self.shuffles, 0, 100_000))
+        set_(self, "method", _choices(self.method, "--method", METHODS))
+        set_(self, "L", _ints(self.L, "--L", 2, 100_000))
+        set_(self, "M", _ints(self.M, "--M", 1, 10_000_000))
+        set_(self, "k", _ints(self.k, "--k", 1, 10_000))
+        set_(self, "band", _bands(self.band))
+        set_(self, "engine", _choices(self.engine, "--engine", ENGINES))
+        set_(self, "grid", _ints(self.grid, "--grid", 1, 50))
+        set_(self, "correction", _choices(self.correction, "--correction", CORRECTIONS))
+        set_(self, "alpha", _floats(self.alpha, "--alpha"))
+        set_(self, "randomizations", check_int("--randomizations", self.randomizations, 1, 10_000_000))
+        set_(self, "wheels", check_int("--wheels", self.wheels, 1, 100_000))
+        set_(self, "null", check_int("--null", self.null, 0, 100_000))
+        set_(self, "open_space", check_int("--open-space", self.open_space, 0, 100_000))
+        set_(self, "durations", _durations(self.durations))
+        for b in self.band:
+            if b is not None and b > min(self.L) - 1:
+                raise DiscreteActionsError(f"--band {b} must be at most L - 1 = {min(self.L) - 1} (--L {min(self.L)})")
+        if max(self.k) > min(self.M):
+            raise DiscreteActionsError(f"--k {max(self.k)} must be at most --M {min(self.M)}")
+
+    def tasks(self) -> tuple[Task, ...]:
+        """Every task, data seed first (so a seed's tasks run close together)."""
+        out = [Task(s, L, M, k, b, e) for s in self.seeds for L, M, k, b, e in
+               itertools.product(self.L, self.M, self.k, self.band, self.engine)]  # fmt: skip
+        return tuple(sorted(out, key=Task.sort_key))
+
+    def evaluations(self) -> tuple[tuple[str, int, float, str], ...]:
+        """Every (method, grid, alpha, correction) a task evaluates on each shuffle."""
+        return tuple(itertools.product(self.method, self.grid, self.alpha, self.correction))
+
+    def settings(self) -> dict:
+        """The settings as JSON values (what DIR/sweep.json records)."""
+        return {k: list(v) if isinstance(v, tuple) else v for k, v in asdict(self).items()}
+
+    def data_settings(self) -> dict:
+        """What a data set depends on besides its seed."""
+        return {k: self.settings()[k] for k in ("wheels", "null", "open_space", "durations")}
+
+
+@dataclass(frozen=True)
+class Row:
+    """One row of results.csv (the columns are documented in ``RESULT_COLUMNS``)."""
+
+    data_seed: int
+    shuffle: int
+    L: int
+    M: int
+    k: int
+    band: int | None
+    engine: str
+    method: str
+    grid: int
+    alpha: float
+    correction: str
+    seed: int
+    randomizations: int
+    wheels: int
+    null: int
+    open_space: int
+    durations: str
+    tested: int
+    actions: int
+    names: int
+    labels: tuple[str, ...]
+    p_values: tuple[float, ...]
+    holm: int
+    bh: int
+    experience_purity: float | None
+    recall: float | None
+
+    def sort_key(self) -> tuple:
+        return (self.data_seed, self.L, self.M, self.k, -1 if self.band is None else self.band, self.engine,
+                self.method, self.grid, self.alpha, self.correction, self.shuffle)  # fmt: skip
+
+    def setting(self) -> tuple:
+        """The settings this row shares with the same row of the other data seeds."""
+        return (self.L, self.M, self.k, self.band, self.engine, self.method, self.grid, self.alpha, self.correction)
+
+    @classmethod
+    def from_json(cls, d: dict) -> Row:
+        return cls(**(d | {"labels": tuple(d["labels"]), "p_values": tuple(d["p_values"])}))
+
+
+assert tuple(f.name for f in fields(Row)) == tuple(RESULT_COLUMNS)  # one list of columns
+
+
+@dataclass(frozen=True)
+class TaskOutcome:
+    """What a worker sends back: the rows, or the error; and where and how long it ran."""
+
+    task: str
+    kind: str  # "task" or "simulate"
+    data_seed: int
+    rows: tuple[Row, ...]
+    timing: dict
+    error: str | None = None
+    traceback: str | None = None
+    data: object = None  # the simulated ExperienceSet, for kind "simulate"
+
+
+# -- the work, in a worker -----------------------------------------------------------------------
+def _timing(kind: str, task: str, data_seed: int, started: float, seconds: float) -> dict:
+    return {"kind": kind, "task": task, "data_seed": data_seed, "host": socket.gethostname(), "pid": os.getpid(),
+            "started": datetime.fromtimestamp(started, timezone.utc).isoformat(timespec="milliseconds"),
+            "seconds": round(seconds, 4)}  # fmt: skip
+
+
+def simulate(sweep: Sweep, data_seed: int):
+    """Data seed ``data_seed``'s experience set at the sweep's sizes."""
+    from .experiences import collect
+
+    return collect(data_seed, n_wheels=sweep.wheels, n_null=sweep.null, n_open_space=sweep.open_space,
+                   duration_range=sweep.durations)  # fmt: skip
+
+
+def _simulate_job(sweep: Sweep, data_seed: int) -> TaskOutcome:
+    started, t0 = time.time(), time.perf_counter()
+    name = f"seed-{data_seed}"
+    try:
+        es = simulate(sweep, data_seed)
+    except Exception as e:  # recorded by the client; the other seeds go on
+        timing = _timing("simulate", name, data_seed, started, time.perf_counter() - t0)
+        return TaskOutcome(name, "simulate", data_seed, (), timing, _one_line(e), traceback.format_exc())
+    timing = _timing("simulate", name, data_seed, started, time.perf_counter() - t0)
+    return TaskOutcome(name, "simulate", data_seed, (), timing, data=es)
+
+
+def _truth_scores(actions, result, es, truth) -> tuple[float | None, float | None]:
+    """Mean experience purity and recall of ``actions`` against the world truth.
+
+    They come from ``discrete_actions.truth`` (METHOD section 8). Until that module exists in
+    this installation both are None (empty cells), never a stand-in figure.
+    """
+    if not actions or truth is None:
+        return None, None
+    from . import truth as world
+
+    scores = [world.score_action(a, result, es, truth=truth) for a in actions]
+    return (float(np.mean([s.experience_purity for s in scores])), float(np.mean([s.recall for s in scores])))
+
+
+def _true_names(es):
+    """The true motion of each experience, or None where truth.py is not there (see _truth_scores)."""
+    if importlib.util.find_spec(f"{__package__}.truth") is None:
+        return None
+    from . import truth as world
+
+    return world.true_motion_names(es)
+
+
+def evaluate(sweep: Sweep, task: Task, es) -> tuple[list[Row], dict[str, float]]:
+    """Every row of ``task`` on the experience set ``es``, and the seconds per pipeline stage."""
+    from .actions import adjust
+    from .pipeline import Config, Pipeline
+
+    evaluations = sweep.evaluations()
+    # Room for every grid test of the task (k centroids x grids) so that no evaluation evicts
+    # what the next one reuses; the LRU default (8) would recompute them in a cycle.
+    base = Pipeline(es, cache_size=min(1000, max(8, task.k * len(sweep.grid) + 8)))
+    rows = []
+    for shuffle in range(sweep.shuffles + 1):
+        if shuffle == 0:
+            pipe = base
+        else:
+            rng = np.random.default_rng(np.random.SeedSequence([sweep.seed, task.data_seed, shuffle]))
+            pipe = base.shuffled(rng)  # shares every cache but the grid tests' with base
+        truth = _true_names(pipe.es)
+        for method, grid, alpha, correction in evaluations:
+            cfg = Config(L=task.L, M=task.M, k=task.k, band=task.band, engine=task.engine, grid=grid, alpha=alpha,
+                         correction=correction, seed=sweep.seed, randomizations=sweep.randomizations,
+                         **method_fields(method))  # fmt: skip
+            result = pipe.run(cfg)
+            tested = [c for c in sorted(result.tests) if result.tests[c].m > 0]
+            raw = np.array([result.tests[c].p_value for c in tested])
+            acts = result.actions
+            purity, recall = _truth_scores(acts, result, pipe.es, truth)
+            rows.append(Row(
+                data_seed=task.data_seed, shuffle=shuffle, L=task.L, M=task.M, k=task.k, band=task.band,
+                engine=task.engine, method=method, grid=grid, alpha=alpha, correction=correction, seed=sweep.seed,
+                randomizations=sweep.randomizations, wheels=sweep.wheels, null=sweep.null,
+                open_space=sweep.open_space, durations=_fmt_durations(sweep.durations), tested=len(tested),
+                actions=len(acts), names=len({a.label for a in acts}), labels=tuple(a.label for a in acts),
+                p_values=tuple(float(a.p_value) for a in acts), holm=int(np.sum(adjust(raw, "holm") < alpha)),
+                bh=int(np.sum(adjust(raw, "bh") < alpha)), experience_purity=purity, recall=recall,
+            ))  # fmt: skip
+    # with_params shares the timings dict, so these cover every shuffle
+    return rows, {stage: round(base.timings.get(stage, 0.0), 4) for stage in STAGES}
+
+
+def run_task(sweep: Sweep, task: Task, es, fail: bool = False, sleep: float = 0.0) -> TaskOutcome:
+    """Run one task in a worker; an exception is returned as the outcome's error, never raised."""
+    started, t0 = time.time(), time.perf_counter()
+    try:
+        if sleep:
+            time.sleep(sleep)  # the test hook (module docstring)
+        if fail:
+            raise RuntimeError(f"injected failure of task {task.id} ({TEST_HOOK})")
+        rows, stages = evaluate(sweep, task, es)
+    except Exception as e:
+        timing = _timing("task", task.id, task.data_seed, started, time.perf_counter() - t0)
+        return TaskOutcome(task.id, "task", task.data_seed, (), timing, _one_line(e), traceback.format_exc())
+    timing = _timing("task", task.id, task.data_seed, started, time.perf_counter() - t0) | {"rows": len(rows)}
+    return TaskOutcome(task.id, "task", task.data_seed, tuple(rows), timing | stages)
+
+
+def _one_line(e: BaseException) -> str:
+    text = " ".join(str(e).split())
+    return f"{type(e).__name__}: {text}" if text else type(e).__name__
+
+
+def _fmt_durations(d: tuple[float, float]) -> str:
+    return f"{d[0]:g}-{d[1]:g}"
+
+
+# -- the directory -------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class Layout:
+    """Where a sweep keeps its files in DIR."""
+
+    root: Path
+
+    @property
+    def settings(self) -> Path:
+        return self.root / "sweep.json"
+
+    @property
+    def data(self) -> Path:
+        return self.root / "data"
+
+    @property
+    def tasks(self) -> Path:
+        return self.root / "tasks"
+
+    def data_file(self, seed: int) -> Path:
+        return self.data / f"seed-{seed}.npz"
+
+    def data_timing(self, seed: int) -> Path:
+        return self.data / f"seed-{seed}.timing.json"
+
+    def task_file(self, task: Task) -> Path:
+        return self.tasks / f"{task.id}.json"
+
+    def outputs(self) -> tuple[Path, ...]:
+        return tuple(self.root / n for n in ("results.csv", "timings.csv", "failures.csv", "summary.md"))
+
+
+def prepare(out: str | os.PathLike, sweep: Sweep, force: bool = False) -> Layout:
+    """Make DIR ready for ``sweep``: new, the same sweep (a resume), or (``force``) cleared."""
+    lay = Layout(Path(out))
+    if lay.root.exists() and not lay.root.is_dir():
+        raise DiscreteActionsError(f"--out {str(lay.root)!r} exists and is not a directory")
+    record = {"schema": SCHEMA, "settings": sweep.settings()}
+    if lay.settings.exists():
+        try:
+            old = json.loads(lay.settings.read_text())
+        except (OSError, json.JSONDecodeError) as e:
+            raise DiscreteActionsError(f"--out {str(lay.root)!r}: sweep.json is unreadable ({e})") from None
+        if old == record:
+            return lay
+        changed = sorted(k for k in set(old.get("settings", {})) | set(record["settings"])
+                         if old.get("settings", {}).get(k) != record["settings"].get(k))  # fmt: skip
+        if not force:
+            raise DiscreteActionsError(
+                f"--out {str(lay.root)!r} holds a different sweep (differs in: {', '.join(changed) or 'schema'}); "
+                "use the same settings to resume it, another DIR, or --force to delete it and start afresh"
+            )
+        _clear(lay, keep_data=old.get("settings", {}).get("durations") is not None
+               and all(old["settings"].get(k) == v for k, v in sweep.data_settings().items()))  # fmt: skip
+    elif lay.root.exists() and any(lay.root.iterdir()) and not force:
+        raise DiscreteActionsError(
+            f"--out {str(lay.root)!r} is not empty and holds no sweep.json; choose another DIR or use --force"
+        )
+    lay.tasks.mkdir(parents=True, exist_ok=True)
+    lay.data.mkdir(exist_ok=True)
+    write_text(lay.settings, json.dumps(record, indent=1) + "\n")
+    return lay
+
+
+def _clear(lay: Layout, keep_data: bool) -> None:
+    """Delete the files an old sweep wrote (and only those)."""
+    for f in lay.tasks.glob("*.json") if lay.tasks.is_dir() else ():
+        f.unlink()
+    if not keep_data and lay.data.is_dir():
+        for f in [*lay.data.glob("seed-*.npz"), *lay.data.glob("seed-*.timing.json")]:
+            f.unlink()
+    for f in lay.outputs():
+        f.unlink(missing_ok=True)
+
+
+def _read_json(path: Path) -> dict | None:
+    try:
+        return json.loads(path.read_text())
+    except (OSError, json.JSONDecodeError):
+        return None  # a file we did not write whole cannot exist (atomic writes); treat as missing
+
+
+def _next_run(lay: Layout) -> int:
+    runs = [0]
+    for f in [*lay.tasks.glob("*.json"), *lay.data.glob("seed-*.timing.json")]:
+        d = _read_json(f)
+        if d is not None:
+            runs.append(int((d.get("timing") or d).get("run", 0)))
+    return max(runs) + 1
+
+
+# -- backends ------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class Backend:
+    """How to run the jobs: joblib's loky here, or Dask (a LocalCluster, a scheduler or a client)."""
+
+    name: str = "loky"
+    workers: int | None = None  # None: every core (loky) or one worker per core (LocalCluster)
+    scheduler: str | None = None
+    client: object = None  # a dask.distributed.Client given by a notebook
+
+    def __post_init__(self) -> None:
+        check_choice("--backend", self.name, BACKENDS)
+        if self.workers is not None:
+            check_int("--workers", self.workers, 1, 4096)
+        if self.name == "loky" and (self.scheduler or self.client is not None):
+            raise DiscreteActionsError("--scheduler (or a Dask client) needs --backend dask")
+        if self.scheduler is not None and self.workers is not None:
+            raise DiscreteActionsError(
+                f"--workers {self.workers} cannot be used with --scheduler {self.scheduler!r}: "
+                "the cluster's workers are the cluster's"
+            )
+        if self.client is not None and (self.workers is not None or self.scheduler is not None):
+            raise DiscreteActionsError("a Dask client cannot be combined with --workers or --scheduler")
+
+    def describe(self) -> str:
+        if self.name == "loky":
+            return f"loky, {self.workers or 'all'} worker(s)" + (" (in this process)" if self.workers == 1 else "")
+        if self.client is not None:
+            return f"dask, the client's cluster {getattr(self.client, 'scheduler_info', dict)().get('address', '')}"
+        if self.scheduler:
+            return f"dask, scheduler {self.scheduler}"
+        return f"dask, LocalCluster of {self.workers or os.cpu_count() or 1} workers"
+
+
+def _dask():
+    try:
+        import dask  # noqa: F401
+        import distributed
+    except ImportError:
+        raise DiscreteActionsError(f"--backend dask needs dask and distributed: {INSTALL_HINT}") from None
+    return distributed
+
+
+class _Session:
+    """The joblib context of a backend: opens (and, for a LocalCluster, closes) the Dask client."""
+
+    def __init__(self, backend: Backend) -> None:
+        self.backend = backend
+        self._stack = None
+
+    def __enter__(self) -> _Session:
+        import contextlib
+
+        import joblib
+
+        b = self.backend
+        self._stack = stack = contextlib.ExitStack()
+        if b.name == "loky":
+            stack.enter_context(joblib.parallel_config(backend="loky", n_jobs=b.workers or -1))
+            return self
+        try:
+            distributed = _dask()
+            client = b.client
+            if client is None and b.scheduler is not None:
+                client = _connect(distributed, b.scheduler)
+                stack.callback(client.close)
+            elif client is None:
+                import logging
+
+                cluster = distributed.LocalCluster(
+                    n_workers=b.workers or (os.cpu_count() or 1), threads_per_worker=1, processes=True,
+                    dashboard_address=None, silence_logs=logging.ERROR,
+                )  # fmt: skip
+                stack.callback(cluster.close)
+                client = distributed.Client(cluster)
+                stack.callback(client.close)
+            stack.enter_context(joblib.parallel_config(backend="dask", n_jobs=-1, client=client))
+        except BaseException:
+            stack.close()
+            raise
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self._stack.close()
+
+
+def _connect(distributed, address: str):
+    try:
+        return distributed.Client(address, timeout=SCHEDULER_TIMEOUT)
+    except (OSError, TimeoutError, ValueError) as e:
+        raise DiscreteActionsError(
+            f"--scheduler {address!r}: no Dask scheduler reachable within {SCHEDULER_TIMEOUT:g} s "
+            f"({_one_line(e)})"
+        ) from None
+
+
+def _parallel(jobs: Iterable) -> Iterator[TaskOutcome]:
+    """Outcomes in the order they finish, under the backend set by ``_Session``."""
+    import joblib
+
+    # batch_size=1: every job is long; max_nbytes=None: send the arrays, do not memory-map them
+    # to a temporary folder (which a remote worker could not read anyway).
+    yield from joblib.Parallel(return_as="generator_unordered", batch_size=1, max_nbytes=None)(jobs)
+
+
+def _hooks() -> tuple[str | None, float]:
+    """The test hook (module docstring): the task id to fail, and the seconds each task waits."""
+    fail, sleep = None, 0.0
+    for item in filter(None, (s.strip() for s in os.environ.get(TEST_HOOK, "").split(";"))):
+        key, _, value = item.partition("=")
+        if key == "fail":
+            fail = value
+        elif key == "sleep":
+            sleep = check_float(TEST_HOOK + " sleep", value, 0.0, 3600.0)
+        else:
+            raise DiscreteActionsError(f"{TEST_HOOK} items must be fail=<task id> or sleep=<seconds>, got {item!r}")
+    return fail, sleep
+
+
+# -- progress ------------------------------------------------------------------------------------
+class _Progress:
+    """tqdm.auto (a terminal bar, or the ipywidgets bar in a notebook) with done, failed, time
+    left; without tqdm, a line per finished job on stderr."""
+
+    def __init__(self, total: int, what: str, enabled: bool) -> None:
+        self.total, self.what, self.done, self.failed = total, what, 0, 0
+        self.t0 = time.perf_counter()
+        self.bar = None
+        self.enabled = enabled and total > 0
+        if self.enabled:
+            try:
+                from tqdm.auto import tqdm
+            except ImportError:
+                return
+            self.bar = tqdm(total=total, desc=what, unit="job", dynamic_ncols=True)
+
+    def update(self, failed: bool) -> None:
+        self.done += 1
+        self.failed += failed
+        if not self.enabled:
+            return
+        if self.bar is not None:
+            self.bar.set_postfix(failed=self.failed, refresh=False)
+            self.bar.update(1)
+            return
+        left = (time.perf_counter() - self.t0) / self.done * (self.total - self.done)
+        print(f"{self.what}: {self.done}/{self.total} done, {self.failed} failed, about {left:.0f} s left",
+              file=sys.stderr, flush=True)  # fmt: skip
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
+
+
+# -- the client: run, record, merge ---------------------------------------------------------------
+@dataclass(frozen=True)
+class SweepResults:
+    """A sweep's rows (``Row`` records), with its timings and failures; ``to_frame()`` for pandas."""
+
+    rows: tuple[Row, ...]
+    timings: tuple[dict, ...]
+    failures: tuple[dict, ...]
+    tasks: int  # in the sweep
+    done: int  # tasks with rows in DIR
+    ran: int  # tasks computed by this call
+    out: Path | None = None
+    interrupted: bool = False
+    notes: tuple[str, ...] = field(default=())
+
+    def __len__(self) -> int:
+        return len(self.rows)
+
+    def __iter__(self) -> Iterator[Row]:
+        return iter(self.rows)
+
+    def __getitem__(self, i):
+        return self.rows[i]
+
+    def to_frame(self):
+        """The rows as a pandas DataFrame (one column per field) if pandas is installed,
+        otherwise as a dict of column name -> list."""
+        data = [asdict(r) for r in self.rows]
+        try:
+            import pandas as pd
+        except ImportError:
+            return {c: [d[c] for d in data] for c in RESULT_COLUMNS}
+        return pd.DataFrame(data, columns=list(RESULT_COLUMNS))
+
+
+def execute(sweep: Sweep, out: str | os.PathLike, backend: Backend = Backend(), force: bool = False,
+            progress: bool = True) -> SweepResults:  # fmt: skip
+    """Run what is missing of ``sweep`` in DIR ``out`` and merge everything there.
+
+    Raises KeyboardInterrupt (after merging what is done) if interrupted, and
+    DiscreteActionsError if the backend breaks down (a killed worker, a lost cluster); the
+    finished tasks are kept either way and the same call resumes.
+    """
+    lay = prepare(out, sweep, force)
+    fail_id, sleep = _hooks()
+    run_no = _next_run(lay)
+    tasks = sweep.tasks()
+    todo = [t for t in tasks if _read_json(lay.task_file(t)) is None]
+    seeds = sorted({t.data_seed for t in todo if not lay.data_file(t.data_seed).exists()})
+    failures: list[dict] = []
+    ran = 0
+    interrupted = False
+    try:
+        if todo:
+            with _Session(backend):
+                bad_seeds = _simulate_missing(sweep, lay, seeds, run_no, failures, progress)
+                runnable = [t for t in todo if t.data_seed not in bad_seeds]
+                for t in todo:
+                    if t.data_seed in bad_seeds:
+                        failures.append(_failure(run_no, "task", t.id, t.data_seed, bad_seeds[t.data_seed], ""))
+                ran = _run_tasks(sweep, lay, runnable, run_no, failures, fail_id, sleep, progress)
+    except KeyboardInterrupt:
+        interrupted = True
+        raise
+    except DiscreteActionsError:
+        raise
+    except Exception as e:  # a worker killed, a cluster lost: the jobs' own errors never get here
+        raise DiscreteActionsError(
+            f"the {backend.name} backend failed ({_one_line(e)}); the finished tasks are kept in {lay.root}: "
+            "run the same command again to compute the rest"
+        ) from None
+    finally:
+        results = merge(sweep, lay, failures, ran, interrupted)
+    return results
+
+
+def _simulate_missing(sweep, lay, seeds, run_no, failures, progress) -> dict[int, str]:
+    """Simulate the data seeds not yet in DIR; the client saves what the workers return."""
+    from joblib import delayed
+
+    from .experiences import save
+
+    bad: dict[int, str] = {}
+    bar = _Progress(len(seeds), "simulate", progress)
+    try:
+        for o in _parallel(delayed(_simulate_job)(sweep, s) for s in seeds):
+            timing = {"run": run_no} | o.timing
+            if o.error is not None:
+                failures.append(_failure(run_no, "simulate", o.task, o.data_seed, o.error, o.traceback))
+                bad[o.data_seed] = f"its data set could not be simulated: {o.error}"
+            else:
+                save(o.data, lay.data_file(o.data_seed))
+                write_text(lay.data_timing(o.data_seed), json.dumps({"timing": timing}) + "\n")
+            bar.update(o.error is not None)
+    finally:
+        bar.close()
+    return bad
+
+
+def _run_tasks(sweep, lay, tasks, run_no, failures, fail_id, sleep, progress) -> int:
+    from joblib import delayed
+
+    from .experiences import load
+
+    ran = 0
+    bar = _Progress(len(tasks), "tasks", progress)
+    # A generator: each data set is read only when joblib dispatches its task.
+    jobs = (delayed(run_task)(sweep, t, load(lay.data_file(t.data_seed)), t.id == fail_id, sleep) for t in tasks)
+    try:
+        for o in _parallel(jobs):
+            ran += 1
+            if o.error is not None:
+                failures.append(_failure(run_no, "task", o.task, o.data_seed, o.error, o.traceback))
+            else:
+                doc = {"task": o.task, "timing": {"run": run_no} | o.timing, "rows": [asdict(r) for r in o.rows]}
+                write_text(lay.tasks / f"{o.task}.json", json.dumps(doc) + "\n")
+            bar.update(o.error is not None)
+    finally:
+        bar.close()
+    return ran
+
+
+def _failure(run_no: int, kind: str, task: str, data_seed: int, error: str, tb: str | None) -> dict:
+    return {"run": run_no, "kind": kind, "task": task, "data_seed": data_seed, "error": error, "traceback": tb or ""}
+
+
+def merge(sweep: Sweep, lay: Layout, failures: Sequence[dict] = (), ran: int = 0,
+          interrupted: bool = False) -> SweepResults:  # fmt: skip
+    """Merge the task files of ``sweep`` into results.csv, timings.csv, failures.csv, summary.md."""
+    rows: list[Row] = []
+    timings: list[dict] = []
+    tasks = sweep.tasks()
+    done = 0
+    for t in tasks:
+        d = _read_json(lay.task_file(t))
+        if d is None:
+            continue
+        done += 1
+        rows.extend(Row.from_json(r) for r in d["rows"])
+        timings.append(d["timing"])
+    for s in sweep.seeds:
+        d = _read_json(lay.data_timing(s))
+        if d is not None:
+            timings.append(d["timing"])
+    rows.sort(key=Row.sort_key)
+    timings.sort(key=lambda t: (t["kind"], t["data_seed"], t["task"]))
+    write_text(lay.root / "results.csv", _csv(RESULT_COLUMNS, [asdict(r) for r in rows]))
+    write_text(lay.root / "timings.csv", _csv(TIMING_COLUMNS, timings))
+    write_text(lay.root / "failures.csv", _csv(FAILURE_COLUMNS, failures))
+    res = SweepResults(tuple(rows), tuple(timings), tuple(failures), len(tasks), done, ran, lay.root, interrupted)
+    write_text(lay.root / "summary.md", summary_markdown(sweep, res))
+    return res
+
+
+def _cell(v) -> str:
+    if v is None:
+        return ""
+    if isinstance(v, (list, tuple)):
+        return json.dumps(list(v))  # floats as repr: exact and the same on every machine
+    if isinstance(v, float):
+        return repr(v)
+    return str(v)
+
+
+def _csv(columns: Iterable[str], records: Iterable[dict]) -> str:
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    columns = list(columns)
+    w.writerow(columns)
+    for r in records:
+        # band None is full DTW: written "none", as --band takes it; other empty cells mean "no value"
+        w.writerow(["none" if c == "band" and r.get(c) is None else _cell(r.get(c)) for c in columns])
+    return buf.getvalue()
+
+
+# -- summary.md ----------------------------------------------------------------------------------
+def clopper_pearson(x: int, n: int, level: float = 0.95) -> tuple[float, float]:
+    """The exact (Clopper-Pearson) interval of a binomial proportion x / n."""
+    from scipy import stats
+
+    ci = stats.binomtest(x, n).proportion_ci(confidence_level=level, method="exact")
+    return float(ci.low), float(ci.high)
+
+
+def _dist(values: Sequence[float | None], digits: int = 0) -> str:
+    v = [x for x in values if x is not None and not (isinstance(x, float) and math.isnan(x))]
+    if not v:
+        return "-"
+    f = (lambda x: f"{x:.{digits}f}") if digits else (lambda x: f"{x:g}")
+    return f"{f(float(np.median(v)))} [{f(min(v))}, {f(max(v))}]"
+
+
+def summary_markdown(sweep: Sweep, res: SweepResults) -> str:
+    """Per setting: the distribution over data seeds, and the false-action rate on shuffles."""
+    failed = len({f["task"] for f in res.failures if f["kind"] == "task"})
+    lines = [
+        "# Sweep summary",
+        "",
+        f"{res.done} of {res.tasks} tasks done ({failed} failed in the last run)"
+        + (", interrupted" if res.interrupted else "") + f"; {len(res.rows)} rows in results.csv.",
+        f"Data seeds {_fmt_seeds(sweep.seeds)}; --seed {sweep.seed}; {sweep.shuffles} parameter shuffle(s) per "
+        f"data set; R = {sweep.randomizations}; {sweep.wheels} wheels, {sweep.null} null, {sweep.open_space} "
+        f"open-space runs of {_fmt_durations(sweep.durations)} s.",
+        "",
+        "## Real data, over data seeds: median [min, max]",
+        "",
+        "| L | M | k | band | engine | method | grid | alpha | correction | seeds | actions | names "
+        "| experience purity | recall |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    groups: dict[tuple, list[Row]] = {}
+    for r in res.rows:
+        groups.setdefault(r.setting(), []).append(r)
+    for key in sorted(groups, key=lambda k: groups[k][0].sort_key()):
+        real = [r for r in groups[key] if r.shuffle == 0]
+        lines.append("| " + " | ".join(_show(v) for v in key) + f" | {len(real)} | {_dist([r.actions for r in real])} "
+                     f"| {_dist([r.names for r in real])} | {_dist([r.experience_purity for r in real], 2)} "
+                     f"| {_dist([r.recall for r in real], 2)} |")  # fmt: skip
+    if sweep.shuffles:
+        lines += [
+            "",
+            "## Shuffled parameters: data sets with at least one (false) action",
+            "",
+            "Every action found on shuffled parameters is false. Rate over (data seed, shuffle) pairs, "
+            "with its Clopper-Pearson 95% interval.",
+            "",
+            "| L | M | k | band | engine | method | grid | alpha | correction | null sets | with an action | rate "
+            "| 95% interval |",
+            "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
+        ]
+        for key in sorted(groups, key=lambda k: groups[k][0].sort_key()):
+            null = [r for r in groups[key] if r.shuffle > 0]
+            if not null:
+                continue
+            x, n = sum(r.actions > 0 for r in null), len(null)
+            lo, hi = clopper_pearson(x, n)
+            cells = " | ".join(_show(v) for v in key)
+            lines.append(f"| {cells} | {n} | {x} | {x / n:.3f} | [{lo:.3f}, {hi:.3f}] |")
+    return "\n".join(lines) + "\n"
+
+
+def _show(v) -> str:
+    return "none" if v is None else f"{v:g}" if isinstance(v, float) else str(v)
+
+
+def _fmt_seeds(seeds: Sequence[int]) -> str:
+    """0-9,20,31 back from the seeds."""
+    parts, s = [], sorted(seeds)
+    i = 0
+    while i < len(s):
+        j = i
+        while j + 1 < len(s) and s[j + 1] == s[j] + 1:
+            j += 1
+        parts.append(str(s[i]) if i == j else f"{s[i]}-{s[j]}")
+        i = j + 1
+    return ",".join(parts)
+
+
+# -- the notebook entry point ------------------------------------------------------------------------
+def run(seeds: str | Iterable[int], *, out: str | os.PathLike | None = None, client=None, backend: str | None = None,
+        workers: int | None = None, scheduler: str | None = None, force: bool = False, progress: bool = True,
+        **settings) -> SweepResults:  # fmt: skip
+    """Run a sweep from Python (a notebook): ``run("0-4", k=[6, 8], shuffles=2, out="sweep")``.
+
+    ``settings`` are the fields of ``Sweep`` (seed, shuffles, method, L, M, k, band, engine,
+    grid, correction, alpha, randomizations, wheels, null, open_space, durations): a value or a
+    list of values. ``client``: a ``dask.distributed.Client`` to run on (the Dask backend);
+    otherwise ``backend`` ``"loky"`` (default) or ``"dask"`` with ``workers`` or ``scheduler``,
+    as on the command line. ``out=None`` uses a temporary DIR, deleted afterwards (nothing to
+    resume then). Returns the rows of the whole sweep, done now or before.
+    """
+    sweep = Sweep(seeds=seeds, **settings)
+    b = Backend(backend or ("dask" if client is not None or scheduler else "loky"), workers, scheduler, client)
+    if out is not None:
+        return execute(sweep, out, b, force, progress)
+    tmp = Path(tempfile.mkdtemp(prefix="sweep-"))
+    try:
+        return execute(sweep, tmp, b, force, progress)
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+
+
+# -- the command line -----------------------------------------------------------------------------------
+def _columns_help() -> str:
+    rows = "\n".join(f"  {c:18s} {t}" for c, t in RESULT_COLUMNS.items())
+    tims = "\n".join(f"  {c:18s} {t}" for c, t in TIMING_COLUMNS.items() if c not in STAGES)
+    return (
+        "files in DIR:\n  sweep.json         the settings (a resume must match them)\n"
+        "  data/seed-S.npz    the simulated experience sets (cached by the client)\n"
+        "  tasks/<task>.json  each finished task's rows and timing (written atomically)\n"
+        "  results.csv, timings.csv, failures.csv, summary.md   merged at the end of every run\n\n"
+        f"results.csv columns (one row per task x grid x alpha x correction x method x shuffle):\n{rows}\n\n"
+        f"timings.csv columns:\n{tims}\n  {', '.join(STAGES)}: seconds per pipeline stage\n\n"
+        f"failures.csv columns: {', '.join(FAILURE_COLUMNS)}\n\n"
+        "exit status: 0 all tasks done; 1 some tasks failed (counted) or the backend broke down "
+        "(rerun to resume); 2 bad input; 130 interrupted (rerun to resume)."
+    )
+
+
+def add_parser(subparsers) -> argparse.ArgumentParser:
+    """Add the ``sweep`` command to the CLI's subparsers (values are checked in ``main``)."""
+    p = subparsers.add_parser(
+        "sweep",
+        help="run the method over many data seeds and settings (joblib/loky, or Dask)",
+        description=__doc__.split("\n\n")[0] + " Value lists are comma-separated; the sweep is their "
+        "Cartesian product. A task is one (data seed, L, M, k, band, engine).",
+        epilog=_columns_help(),
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    a = p.add_argument
+    a("--seeds", required=True, help="data seeds: inclusive ranges and/or commas, e.g. 0-9,20,31")
+    a("--seed", default="0", help="S: the pipeline's Config.seed and the shuffles' root seed (default 0)")
+    a("--shuffles", default="0", help="parameter shuffles per data set, a negative control (default 0)")
+    a("--method", default="all-centroids", help="paper and/or all-centroids (default all-centroids)")
+    a("--k", default="8", help="numbers of centroids (default 8)")
+    a("--L", default="50", help="L-sequence lengths (default 50)")
+    a("--M", default="2400", help="L-sequences sampled for clustering (default 2400)")
+    a("--band", default="none", help="Sakoe-Chiba radii, or none for full DTW (default none)")
+    a("--engine", default="numba", help="DTW engines: numba and/or tslearn (default numba)")
+    a("--grid", default="6", help="grid cells per axis (default 6)")
+    a("--correction", default="none", help="none, holm and/or bh (default none)")
+    a("--alpha", default="0.01", help="significance levels (default 0.01)")
+    a("--randomizations", default="5000", help="randomizations R (default 5000; smaller for a quick look)")
+    a("--wheels", default="96", help="wheels runs per simulated set (default 96, the paper's)")
+    a("--null", default="12", help="null runs per simulated set (default 12)")
+    a("--open-space", default="12", help="open-space runs per simulated set (default 12)")
+    a("--durations", default="10,20", help="LOW,HIGH seconds of a run, within 10,20 (default 10,20)")
+    a("--out", required=True, help="DIR: the sweep's folder (created; the same command resumes it)")
+    a("--backend", default=None, help="loky (default) or dask")
+    a("--scheduler", default=None, help="ADDRESS of a running Dask scheduler, e.g. tcp://host:8786")
+    a("--workers", default=None, help="worker processes (loky: default all cores; dask: a LocalCluster of N)")
+    a("--force", action="store_true", help="delete a different sweep found in DIR and start afresh")
+    a("--no-progress", action="store_true", help="no progress bar")
+    return p
+
+
+def _int_arg(flag: str, text: str, lo: int, hi: int) -> int:
+    try:
+        v = int(text)
+    except (TypeError, ValueError):
+        raise DiscreteActionsError(f"{flag} must be an integer in [{lo}, {hi}], got {text!r}") from None
+    return check_int(flag, v, lo, hi)
+
+
+def from_args(args: argparse.Namespace) -> tuple[Sweep, Backend]:
+    """The sweep and the backend the command line asks for (every check names its flag)."""
+    sweep = Sweep(
+        seeds=args.seeds, seed=_int_arg("--seed", args.seed, 0, 2**32 - 1),
+        shuffles=_int_arg("--shuffles", args.shuffles, 0, 100_000), method=args.method, k=args.k, L=args.L,
+        M=args.M, band=args.band, engine=args.engine, grid=args.grid, correction=args.correction,
+        alpha=args.alpha, randomizations=_int_arg("--randomizations", args.randomizations, 1, 10_000_000),
+        wheels=_int_arg("--wheels", args.wheels, 1, 100_000), null=_int_arg("--null", args.null, 0, 100_000),
+        open_space=_int_arg("--open-space", args.open_space, 0, 100_000), durations=args.durations,
+    )  # fmt: skip
+    workers = None if args.workers is None else _int_arg("--workers", args.workers, 1, 4096)
+    name = args.backend or ("dask" if args.scheduler else "loky")
+    if name not in BACKENDS:
+        raise DiscreteActionsError(f"--backend must be one of {', '.join(map(repr, BACKENDS))}, got {name!r}")
+    return sweep, Backend(name, workers, args.scheduler)
+
+
+def main(args: argparse.Namespace) -> int:
+    """``python -m discrete_actions sweep``: run, merge, report; the exit status is in the help."""
+    sweep, backend = from_args(args)
+    t0 = time.perf_counter()
+    n = len(sweep.tasks())
+    print(f"sweep: {n} tasks x {len(sweep.evaluations()) * (sweep.shuffles + 1)} evaluations each "
+          f"({backend.describe()}) -> {args.out}", flush=True)  # fmt: skip
+    try:
+        res = execute(sweep, args.out, backend, args.force, progress=not args.no_progress)
+    except KeyboardInterrupt:
+        lay = Layout(Path(args.out))
+        done = sum(1 for t in sweep.tasks() if lay.task_file(t).exists())
+        print(f"interrupted: {done} of {n} tasks done and kept in {args.out}; run the same command to resume",
+              file=sys.stderr)  # fmt: skip
+        return 130
+    failed = len({f["task"] for f in res.failures if f["kind"] == "task"})
+    print(f"{res.ran} task(s) computed now, {res.done} of {res.tasks} done in all, {time.perf_counter() - t0:.1f} s; "
+          f"wrote {args.out}/results.csv ({len(res.rows)} rows), timings.csv, failures.csv, summary.md")  # fmt: skip
+    if failed:
+        print(f"error: {failed} of {n} tasks failed (see {args.out}/failures.csv); run the same command to retry them",
+              file=sys.stderr)  # fmt: skip
+        return 1
+    return 0
