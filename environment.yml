@@ -16,6 +16,12 @@ dependencies:
   - tslearn>=0.6
   - jupyterlab>=4.0
   - ipywidgets>=8.0
+  - joblib>=1.4
+  # the sweep extra (.[sweep]): the Dask backend, the progress bar, to_frame()
+  - dask>=2024.1
+  - distributed>=2024.1
+  - tqdm>=4.60
+  - pandas>=2.0
   # tests
   - pytest>=7.4
   - nbval>=0.10

@@ -17,7 +17,8 @@ def _name(spec: str) -> tuple[str, str]:
 
 def test_environment_and_pyproject_agree():
     py = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]
-    pip_specs = dict(_name(s) for s in py["dependencies"] + py["optional-dependencies"]["test"])
+    extras = py["optional-dependencies"]
+    pip_specs = dict(_name(s) for s in py["dependencies"] + extras["test"] + extras["sweep"])
     conda_specs = {}
     python = None
     text = (ROOT / "environment.yml").read_text()
@@ -55,3 +56,12 @@ def test_required_layout_exists():
         "data/README.md",
     ]:
         assert (ROOT / name).exists(), name
+
+
+def test_make_test_installs_the_sweep_extra():
+    """`make test` runs the Dask tests of the sweep, so it installs the extra that has dask."""
+    make = (ROOT / "Makefile").read_text()
+    assert re.search(r'pip install .*-e "\.\[test,sweep\]"', make), "the Makefile must install .[test,sweep]"
+    sweep = {_name(s)[0] for s in tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]
+             ["optional-dependencies"]["sweep"]}  # fmt: skip
+    assert {"dask", "distributed"} <= sweep
