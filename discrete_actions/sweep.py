@@ -124,6 +124,10 @@ TIMING_COLUMNS: dict[str, str] = {
 FAILURE_COLUMNS = ("run", "kind", "task", "data_seed", "error", "traceback")
 
 
+class BackendError(DiscreteActionsError):
+    """The backend broke down (a killed worker, a lost cluster): rerun to resume (exit 1, not 2)."""
+
+
 # -- parsing the command line's lists ----------------------------------------------------------
 def parse_seeds(text: str | Iterable[int], flag: str = "--seeds") -> tuple[int, ...]:
     """Data seeds from ``0-9,20,31`` (inclusive ranges and/or commas) or an iterable of ints."""
@@ -781,7 +785,7 @@ def execute(sweep: Sweep, out: str | os.PathLike, backend: Backend = Backend(), 
     """Run what is missing of ``sweep`` in DIR ``out`` and merge everything there.
 
     Raises KeyboardInterrupt (after merging what is done) if interrupted, and
-    DiscreteActionsError if the backend breaks down (a killed worker, a lost cluster); the
+    BackendError if the backend breaks down (a killed worker, a lost cluster); the
     finished tasks are kept either way and the same call resumes.
     """
     lay = prepare(out, sweep, force)
@@ -808,7 +812,7 @@ def execute(sweep: Sweep, out: str | os.PathLike, backend: Backend = Backend(), 
     except DiscreteActionsError:
         raise
     except Exception as e:  # a worker killed, a cluster lost: the jobs' own errors never get here
-        raise DiscreteActionsError(
+        raise BackendError(
             f"the {backend.name} backend failed ({_one_line(e)}); the finished tasks are kept in {lay.root}: "
             "run the same command again to compute the rest"
         ) from None
@@ -1111,6 +1115,9 @@ def main(args: argparse.Namespace) -> int:
           f"({backend.describe()}) -> {args.out}", flush=True)  # fmt: skip
     try:
         res = execute(sweep, args.out, backend, args.force, progress=not args.no_progress)
+    except BackendError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 1
     except KeyboardInterrupt:
         lay = Layout(Path(args.out))
         done = sum(1 for t in sweep.tasks() if lay.task_file(t).exists())

@@ -1,0 +1,284 @@
+"""The sweep (issue 14): the same rows on every backend, nothing lost or redone, clear errors.
+
+Everything runs at cheap settings: 2 data seeds of 32 ten-second runs, k in {4, 5} (so 4
+tasks), M = 200, R = 200, one parameter shuffle and both methods (4 rows per task and shuffle).
+"""
+
+import csv
+import importlib.util
+import json
+import os
+import signal
+import socket
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from discrete_actions import sweep as sw
+from discrete_actions.checks import DiscreteActionsError
+from discrete_actions.cli import main as cli_main
+
+CHEAP = dict(k=[4, 5], M=200, randomizations=200, wheels=24, null=4, open_space=4, durations=(10, 10), shuffles=1,
+             method=["paper", "all-centroids"])  # fmt: skip
+CLI_CHEAP = ["--seeds", "1-2", "--k", "4,5", "--M", "200", "--randomizations", "200", "--wheels", "24", "--null", "4",
+             "--open-space", "4", "--durations", "10,10", "--shuffles", "1", "--method", "paper,all-centroids",
+             "--no-progress"]  # fmt: skip
+N_TASKS = 4
+
+
+def sweep_cli(out, *extra, env_hook=None, wait=True):
+    env = {k: v for k, v in os.environ.items() if k != sw.TEST_HOOK} | ({sw.TEST_HOOK: env_hook} if env_hook else {})
+    cmd = [sys.executable, "-m", "discrete_actions", "sweep", *CLI_CHEAP, "--out", str(out), *extra]
+    if not wait:
+        return subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    return subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=300)
+
+
+def read_csv(path):
+    with open(path, newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def task_pids(out):
+    return {r["pid"] for r in read_csv(Path(out) / "timings.csv") if r["kind"] == "task"}
+
+
+@pytest.fixture(scope="module")
+def reference(tmp_path_factory):
+    """The sweep with one worker (in this process): its DIR and results.csv's bytes."""
+    out = tmp_path_factory.mktemp("reference")
+    res = sw.run("1-2", out=out, workers=1, progress=False, **CHEAP)
+    assert res.done == res.ran == N_TASKS and not res.failures
+    return out, (out / "results.csv").read_bytes()
+
+
+# -- the same answer everywhere ------------------------------------------------------------------------
+def test_rows_are_the_pipeline_run_directly(reference):
+    from discrete_actions.experiences import collect, load
+    from discrete_actions.pipeline import Config, Pipeline
+
+    out, _ = reference
+    rows = read_csv(out / "results.csv")
+    assert len(rows) == N_TASKS * 2 * 2  # x 2 methods x 2 shuffles (real + one)
+    assert list(rows[0]) == list(sw.RESULT_COLUMNS)
+    assert sum(int(r["actions"]) for r in rows) > 0, "no action anywhere: the comparisons below would be empty"
+    es = load(out / "data" / "seed-1.npz")
+    fresh = collect(1, n_wheels=24, n_null=4, n_open_space=4, duration_range=(10.0, 10.0))
+    assert np.array_equal(es.samples, fresh.samples) and np.array_equal(es.params, fresh.params, equal_nan=True)
+    pipe = Pipeline(es)
+    shuffled = pipe.shuffled(np.random.default_rng(np.random.SeedSequence([0, 1, 1])))
+    for r in rows:
+        if r["data_seed"] != "1" or r["k"] != "4":
+            continue
+        cfg = Config(M=200, k=4, randomizations=200, seed=0, **sw.method_fields(r["method"]))
+        res = (pipe if r["shuffle"] == "0" else shuffled).run(cfg)
+        assert int(r["actions"]) == len(res.actions)
+        assert json.loads(r["p_values"]) == [a.p_value for a in res.actions]
+        assert json.loads(r["labels"]) == [a.label for a in res.actions]
+        assert int(r["names"]) == len({a.label for a in res.actions})
+        assert int(r["tested"]) == sum(t.m > 0 for t in res.tests.values())
+        assert 0 <= int(r["holm"]) <= int(r["bh"]) <= int(r["tested"])
+
+
+def test_method_values_map_to_the_configs():
+    assert sw.method_fields("paper") == {"test": "gtest", "screen": "significant"}
+    assert sw.method_fields("all-centroids") == {"test": "randomization", "screen": "all"}
+    from discrete_actions import actions, alphabet
+
+    assert sw.ENGINES == alphabet.ENGINES and sw.CORRECTIONS == actions.CORRECTIONS
+
+
+def test_two_loky_workers_and_a_dask_cluster_give_the_same_results(reference, tmp_path):
+    pytest.importorskip("distributed")
+    _, expected = reference
+    res = sweep_cli(tmp_path / "loky2", "--workers", "2")
+    assert res.returncode == 0, res.stderr
+    assert (tmp_path / "loky2" / "results.csv").read_bytes() == expected
+    assert len(task_pids(tmp_path / "loky2")) > 1, "the 2-worker run ran in one process"
+    out = tmp_path / "dask"
+    rows = sw.run("1-2", out=out, backend="dask", workers=2, progress=False, **CHEAP)
+    assert (out / "results.csv").read_bytes() == expected
+    pids = task_pids(out)
+    assert len(pids) > 1 and str(os.getpid()) not in pids, "the Dask run did not use 2 worker processes"
+    frame = rows.to_frame()
+    assert len(frame) == len(rows) == N_TASKS * 4 and list(frame.columns) == list(sw.RESULT_COLUMNS)
+
+
+def test_a_finished_sweep_computes_nothing_again(reference):
+    out, expected = reference
+    res = sw.run("1-2", out=out, workers=1, progress=False, **CHEAP)
+    assert res.ran == 0 and res.done == N_TASKS and len(res.rows) == N_TASKS * 4
+    assert (out / "results.csv").read_bytes() == expected
+
+
+@pytest.mark.xfail(importlib.util.find_spec("discrete_actions.truth") is None, reason="needs truth.py", strict=True)
+def test_rows_with_actions_have_world_truth_scores(reference):
+    rows = [r for r in read_csv(reference[0] / "results.csv") if int(r["actions"]) > 0]
+    assert rows
+    for r in rows:
+        assert 0.0 <= float(r["experience_purity"]) <= 1.0 and 0.0 <= float(r["recall"]) <= 1.0
+
+
+# -- nothing lost, nothing redone ------------------------------------------------------------------------
+def _start_and_stop(out, stop) -> tuple[int, str, int]:
+    """Start the CLI sweep with slow tasks; once a task is written, call ``stop(proc)``."""
+    proc = sweep_cli(out, "--workers", "2", env_hook="sleep=1.5", wait=False)
+    deadline = time.monotonic() + 120
+    while not list((out / "tasks").glob("*.json")):
+        assert proc.poll() is None, proc.communicate()
+        assert time.monotonic() < deadline
+        time.sleep(0.05)
+    stop(proc)
+    _, err = proc.communicate(timeout=60)
+    done = len(list((out / "tasks").glob("*.json")))
+    assert 0 < done < N_TASKS, "stopped too late to test a resume"
+    return proc.returncode, err, done
+
+
+def _resume_computes_only_the_rest(out, done, expected):
+    res = sweep_cli(out)
+    assert res.returncode == 0, res.stderr
+    assert f"{N_TASKS - done} task(s) computed now" in res.stdout
+    runs = [r["run"] for r in read_csv(out / "timings.csv") if r["kind"] == "task"]
+    assert sorted(runs) == ["1"] * done + ["2"] * (N_TASKS - done)
+    assert (out / "results.csv").read_bytes() == expected
+
+
+def test_ctrl_c_then_the_same_command_computes_only_the_rest(reference, tmp_path):
+    out = tmp_path / "sweep"
+    code, err, done = _start_and_stop(out, lambda p: p.send_signal(signal.SIGINT))
+    assert code == 130 and "run the same command to resume" in err and "Traceback" not in err
+    _resume_computes_only_the_rest(out, done, reference[1])
+
+
+def test_a_killed_worker_then_the_same_command_computes_only_the_rest(reference, tmp_path):
+    psutil = pytest.importorskip("psutil")
+
+    def kill_a_worker(proc):
+        workers = [c for c in psutil.Process(proc.pid).children(recursive=True)
+                   if "resource_tracker" not in " ".join(c.cmdline())]  # fmt: skip
+        assert workers
+        os.kill(workers[0].pid, signal.SIGKILL)
+
+    out = tmp_path / "sweep"
+    code, err, done = _start_and_stop(out, kill_a_worker)
+    assert code == 1 and "run the same command again" in err and err.count("\n") == 1, err
+    _resume_computes_only_the_rest(out, done, reference[1])
+
+
+def test_a_failing_task_is_recorded_and_the_others_finish(reference, tmp_path):
+    out = tmp_path / "sweep"
+    bad = sw.Sweep(seeds="1-2", **CHEAP).tasks()[1]
+    res = sweep_cli(out, "--workers", "2", env_hook=f"fail={bad.id}")
+    assert res.returncode == 1 and f"1 of {N_TASKS} tasks failed" in res.stderr
+    (failure,) = read_csv(out / "failures.csv")
+    assert failure["task"] == bad.id and failure["error"].startswith("RuntimeError: injected failure")
+    assert "Traceback" in failure["traceback"]
+    assert len(read_csv(out / "results.csv")) == (N_TASKS - 1) * 4
+    assert "3 of 4 tasks done (1 failed" in (out / "summary.md").read_text()
+    again = sw.run("1-2", out=out, workers=1, progress=False, **CHEAP)
+    assert again.ran == 1 and not again.failures and not read_csv(out / "failures.csv")
+    assert (out / "results.csv").read_bytes() == reference[1]
+
+
+# -- settings and bad input --------------------------------------------------------------------------------
+def test_seed_lists():
+    assert sw.parse_seeds("0-3,7, 9") == (0, 1, 2, 3, 7, 9)
+    assert sw.parse_seeds("5") == (5,)
+    assert sw.parse_seeds(range(3)) == (0, 1, 2)
+    for bad in ["5-2", "", "a", "1,1", "-1", "0-3,2", "1,,2"]:
+        with pytest.raises(DiscreteActionsError, match="--seeds"):
+            sw.parse_seeds(bad)
+
+
+def test_the_product_of_the_values():
+    s = sw.Sweep(seeds="0-2", k="6,8", L=[40, 50], grid="4,6", alpha="0.01,0.05", method="paper")
+    assert len(s.tasks()) == 3 * 2 * 2 and len(s.evaluations()) == 4
+    assert len({t.id for t in s.tasks()}) == len(s.tasks())
+    assert s == sw.Sweep(**s.settings())  # the record in sweep.json gives the same sweep
+
+
+def cli_error(capsys, *argv) -> str:
+    code = cli_main(["sweep", *argv])
+    err = capsys.readouterr().err
+    assert code == 2 and err.count("\n") == 1 and "Traceback" not in err, err
+    return err
+
+
+@pytest.mark.parametrize(
+    "argv, needles",
+    [
+        (["--seeds", "5-2"], ["--seeds", "'5-2'", "LOW <= HIGH"]),
+        (["--seeds", ""], ["--seeds"]),
+        (["--seeds", "1", "--backend", "spark"], ["--backend", "'spark'", "'loky', 'dask'"]),
+        (["--seeds", "1", "--scheduler", "tcp://127.0.0.1:1", "--workers", "2"], ["--workers", "--scheduler"]),
+        (["--seeds", "1", "--k", "0"], ["--k", "[1, 10000]", "0"]),
+        (["--seeds", "1", "--alpha", "2"], ["--alpha", "(0, 1)"]),
+        (["--seeds", "1", "--method", "best"], ["--method", "'paper'"]),
+        (["--seeds", "1", "--workers", "0"], ["--workers", "[1, 4096]"]),
+        (["--seeds", "1", "--band", "60"], ["--band 60", "L - 1 = 49"]),
+    ],
+)
+def test_bad_input_is_one_clear_line(capsys, tmp_path, argv, needles):
+    err = cli_error(capsys, *argv, "--out", str(tmp_path / "out"))
+    assert all(n in err for n in needles), err
+    assert not (tmp_path / "out").exists()
+
+
+def test_an_unreachable_scheduler_is_a_clear_error_within_10_s(capsys, tmp_path):
+    pytest.importorskip("distributed")
+    with socket.socket() as s:  # a port nobody listens on
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    t0 = time.monotonic()
+    err = cli_error(capsys, *CLI_CHEAP, "--scheduler", f"tcp://127.0.0.1:{port}", "--out", str(tmp_path / "o"))
+    assert time.monotonic() - t0 < 10
+    assert "--scheduler" in err and str(port) in err
+
+
+def test_without_dask_the_dask_backend_says_how_to_install_it(capsys, tmp_path, monkeypatch):
+    monkeypatch.setitem(sys.modules, "distributed", None)  # import distributed now raises ImportError
+    err = cli_error(capsys, *CLI_CHEAP, "--backend", "dask", "--out", str(tmp_path / "o"))
+    assert "pip install 'discrete-actions[sweep]'" in err
+
+
+def test_a_dir_of_another_sweep_is_refused_unless_force(capsys, reference, tmp_path):
+    out = tmp_path / "sweep"
+    first = sw.Sweep(seeds="1-2", **CHEAP)
+    lay = sw.prepare(out, first)
+    (lay.tasks / "seed-1_L-50_M-200_k-4_band-none_numba.json").write_text("{}")
+    err = cli_error(capsys, *CLI_CHEAP[:-1], "--k", "4,6", "--no-progress", "--out", str(out))
+    assert "different sweep" in err and "k" in err and "--force" in err
+    assert json.loads(lay.settings.read_text())["settings"] == first.settings()  # untouched
+    other = sw.Sweep(seeds="1-2", **(CHEAP | {"k": [4, 6]}))
+    sw.prepare(out, other, force=True)
+    assert not list(lay.tasks.glob("*.json")) and json.loads(lay.settings.read_text())["settings"] == other.settings()
+    (tmp_path / "stuff").mkdir()
+    (tmp_path / "stuff" / "notes.txt").write_text("mine")
+    with pytest.raises(DiscreteActionsError, match="not empty"):
+        sw.prepare(tmp_path / "stuff", first)
+
+
+def test_clopper_pearson_is_the_beta_quantiles():
+    from scipy import stats
+
+    for x, n in [(0, 10), (3, 10), (10, 10), (1, 2)]:
+        lo, hi = sw.clopper_pearson(x, n)
+        assert lo == pytest.approx(0.0 if x == 0 else stats.beta.ppf(0.025, x, n - x + 1))
+        assert hi == pytest.approx(1.0 if x == n else stats.beta.ppf(0.975, x + 1, n - x))
+
+
+def test_summary_reports_the_false_action_rate(reference):
+    text = (reference[0] / "summary.md").read_text()
+    rows = [r for r in read_csv(reference[0] / "results.csv") if r["shuffle"] == "1"]
+    assert "Clopper-Pearson" in text and f"{N_TASKS} of {N_TASKS} tasks done" in text
+    line = next(ln for ln in text.splitlines() if ln.startswith("| 50 | 200 | 4 | none | numba | paper |")
+                and ln.count("|") == 14)  # fmt: skip
+    null = [r for r in rows if r["k"] == "4" and r["method"] == "paper"]
+    x = sum(int(r["actions"]) > 0 for r in null)
+    lo, hi = sw.clopper_pearson(x, len(null))
+    assert f"| {len(null)} | {x} | {x / len(null):.3f} | [{lo:.3f}, {hi:.3f}] |" in line
