@@ -544,6 +544,7 @@ def prepare(out: str | os.PathLike, sweep: Sweep, force: bool = False) -> Layout
         except (OSError, json.JSONDecodeError) as e:
             raise DiscreteActionsError(f"--out {str(lay.root)!r}: sweep.json is unreadable ({e})") from None
         if old == record:
+            _make_dirs(lay)  # a resume
             return lay
         changed = sorted(k for k in set(old.get("settings", {})) | set(record["settings"])
                          if old.get("settings", {}).get(k) != record["settings"].get(k))  # fmt: skip
@@ -558,10 +559,23 @@ def prepare(out: str | os.PathLike, sweep: Sweep, force: bool = False) -> Layout
         raise DiscreteActionsError(
             f"--out {str(lay.root)!r} is not empty and holds no sweep.json; choose another DIR or use --force"
         )
-    lay.tasks.mkdir(parents=True, exist_ok=True)
-    lay.data.mkdir(exist_ok=True)
+    _make_dirs(lay)
     write_text(lay.settings, json.dumps(record, indent=1) + "\n")
     return lay
+
+
+def _make_dirs(lay: Layout) -> None:
+    lay.tasks.mkdir(parents=True, exist_ok=True)
+    lay.data.mkdir(exist_ok=True)
+
+
+def _write(lay: Layout, write, path: Path, what) -> None:
+    """The client's writes into DIR, ``write(path, what)``: a failure there is the disk's, not
+    the backend's, and says so."""
+    try:
+        write(path, what)
+    except OSError as e:
+        raise DiscreteActionsError(f"--out {str(lay.root)!r}: cannot write {path.name} ({e})") from None
 
 
 def _clear(lay: Layout, keep_data: bool) -> None:
@@ -836,8 +850,8 @@ def _simulate_missing(sweep, lay, seeds, run_no, failures, progress) -> dict[int
                 failures.append(_failure(run_no, "simulate", o.task, o.data_seed, o.error, o.traceback))
                 bad[o.data_seed] = f"its data set could not be simulated: {o.error}"
             else:
-                save(o.data, lay.data_file(o.data_seed))
-                write_text(lay.data_timing(o.data_seed), json.dumps({"timing": timing}) + "\n")
+                _write(lay, lambda p, es: save(es, p), lay.data_file(o.data_seed), o.data)
+                _write(lay, write_text, lay.data_timing(o.data_seed), json.dumps({"timing": timing}) + "\n")
             bar.update(o.error is not None)
     finally:
         bar.close()
@@ -860,7 +874,7 @@ def _run_tasks(sweep, lay, tasks, run_no, failures, fail_id, sleep, progress) ->
                 failures.append(_failure(run_no, "task", o.task, o.data_seed, o.error, o.traceback))
             else:
                 doc = {"task": o.task, "timing": {"run": run_no} | o.timing, "rows": [asdict(r) for r in o.rows]}
-                write_text(lay.tasks / f"{o.task}.json", json.dumps(doc) + "\n")
+                _write(lay, write_text, lay.tasks / f"{o.task}.json", json.dumps(doc) + "\n")
             bar.update(o.error is not None)
     finally:
         bar.close()

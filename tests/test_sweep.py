@@ -8,6 +8,7 @@ import csv
 import importlib.util
 import json
 import os
+import shutil
 import signal
 import socket
 import subprocess
@@ -36,6 +37,16 @@ def sweep_cli(out, *extra, env_hook=None, wait=True):
     if not wait:
         return subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     return subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=300)
+
+
+def with_data(reference, out):
+    """A new DIR of the same sweep holding only the reference's simulated data (the cache a
+    resume would reuse), so a test spends its time on the tasks."""
+    (out / "data").mkdir(parents=True)
+    shutil.copy(reference[0] / "sweep.json", out)
+    for f in (reference[0] / "data").iterdir():
+        shutil.copy(f, out / "data")
+    return out
 
 
 def read_csv(path):
@@ -99,7 +110,7 @@ def test_two_loky_workers_and_a_dask_cluster_give_the_same_results(reference, tm
     assert res.returncode == 0, res.stderr
     assert (tmp_path / "loky2" / "results.csv").read_bytes() == expected
     assert len(task_pids(tmp_path / "loky2")) > 1, "the 2-worker run ran in one process"
-    out = tmp_path / "dask"
+    out = with_data(reference, tmp_path / "dask")
     rows = sw.run("1-2", out=out, backend="dask", workers=2, progress=False, **CHEAP)
     assert (out / "results.csv").read_bytes() == expected
     pids = task_pids(out)
@@ -140,16 +151,17 @@ def _start_and_stop(out, stop) -> tuple[int, str, int]:
 
 
 def _resume_computes_only_the_rest(out, done, expected):
-    res = sweep_cli(out)
+    res = sweep_cli(out, "--workers", "1")
     assert res.returncode == 0, res.stderr
     assert f"{N_TASKS - done} task(s) computed now" in res.stdout
-    runs = [r["run"] for r in read_csv(out / "timings.csv") if r["kind"] == "task"]
-    assert sorted(runs) == ["1"] * done + ["2"] * (N_TASKS - done)
+    runs = sorted(int(r["run"]) for r in read_csv(out / "timings.csv") if r["kind"] == "task")
+    first = runs[0]  # the stopped invocation (the copied data's simulation was an earlier run)
+    assert runs == [first] * done + [first + 1] * (N_TASKS - done)
     assert (out / "results.csv").read_bytes() == expected
 
 
 def test_ctrl_c_then_the_same_command_computes_only_the_rest(reference, tmp_path):
-    out = tmp_path / "sweep"
+    out = with_data(reference, tmp_path / "sweep")
     code, err, done = _start_and_stop(out, lambda p: p.send_signal(signal.SIGINT))
     assert code == 130 and "run the same command to resume" in err and "Traceback" not in err
     _resume_computes_only_the_rest(out, done, reference[1])
@@ -164,16 +176,17 @@ def test_a_killed_worker_then_the_same_command_computes_only_the_rest(reference,
         assert workers
         os.kill(workers[0].pid, signal.SIGKILL)
 
-    out = tmp_path / "sweep"
+    out = with_data(reference, tmp_path / "sweep")
     code, err, done = _start_and_stop(out, kill_a_worker)
     assert code == 1 and "run the same command again" in err and err.count("\n") == 1, err
     _resume_computes_only_the_rest(out, done, reference[1])
 
 
 def test_a_failing_task_is_recorded_and_the_others_finish(reference, tmp_path):
-    out = tmp_path / "sweep"
+    # One worker, in the CLI's process: the failure is caught in the task either way (run_task).
+    out = with_data(reference, tmp_path / "sweep")
     bad = sw.Sweep(seeds="1-2", **CHEAP).tasks()[1]
-    res = sweep_cli(out, "--workers", "2", env_hook=f"fail={bad.id}")
+    res = sweep_cli(out, "--workers", "1", env_hook=f"fail={bad.id}")
     assert res.returncode == 1 and f"1 of {N_TASKS} tasks failed" in res.stderr
     (failure,) = read_csv(out / "failures.csv")
     assert failure["task"] == bad.id and failure["error"].startswith("RuntimeError: injected failure")
