@@ -57,6 +57,7 @@ import sys
 import tempfile
 import time
 import traceback
+import warnings
 from collections.abc import Iterable, Iterator, Sequence
 from dataclasses import asdict, dataclass, field, fields
 from datetime import datetime, timezone
@@ -674,14 +675,24 @@ class _Session:
             elif client is None:
                 import logging
 
+                n = b.workers or (os.cpu_count() or 1)
+                # As loky does for its workers: the cores shared out among the workers, so that
+                # numba's and BLAS's threads do not oversubscribe them (results do not depend on it).
+                threads = str(max(1, (os.cpu_count() or 1) // n))
+                env = {v: threads for v in ("NUMBA_NUM_THREADS", "OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS",
+                                            "MKL_NUM_THREADS")}  # fmt: skip
                 cluster = distributed.LocalCluster(
-                    n_workers=b.workers or (os.cpu_count() or 1), threads_per_worker=1, processes=True,
-                    dashboard_address=None, silence_logs=logging.ERROR,
+                    n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
+                    silence_logs=logging.ERROR, env=env,
                 )  # fmt: skip
                 stack.callback(cluster.close)
                 client = distributed.Client(cluster)
                 stack.callback(client.close)
             stack.enter_context(joblib.parallel_config(backend="dask", n_jobs=-1, client=client))
+            # Each task carries its data set (a cluster has no shared disk): a few MB to tens of
+            # MB in the graph by design, which distributed warns about for every task.
+            stack.enter_context(warnings.catch_warnings())
+            warnings.filterwarnings("ignore", message="Sending large graph", category=UserWarning)
         except BaseException:
             stack.close()
             raise
