@@ -1,63 +1,50 @@
 """The science check: does the method find actions a person would name apart on every seed,
 and nothing when the wheels parameters are shuffled?
 
-    python benchmarks/check_seeds.py [--seeds 0 1 2 3 4 5] [--shuffles 5] [--jobs 2]
+    python benchmarks/check_seeds.py [--seeds 0-5] [--shuffles 5] [--workers 2] [--out DIR]
 
-For each seed of ``simulate`` (seed 0 is the shipped file) it runs the method at the defaults
-and prints the number of significant actions, how many different motion names they carry, the
-mean cell purity and how many command and outcome names agree; then it reruns the grid tests
-with the parameters shuffled among the wheels runs (the clustering is reused) and prints how
-many actions those null data sets give. The last column is for planning (notebook 09): the
-mean absolute error of the action models' effects against what their commands really do.
+A thin call of the sweep (``python -m discrete_actions sweep --seeds 0-5 --shuffles 5`` at the
+defaults, ``discrete_actions/sweep.py``), printed per data seed: the number of significant
+actions, their motion names, their mean experience purity and recall against the world truth
+(empty where ``discrete_actions.truth`` is not installed), and how many actions each shuffled
+copy gives. With ``--out`` the sweep's DIR is kept (and a rerun resumes it). The planning
+column of earlier versions (the action models' effect error) is notebook 09's and
+``validation.effect_errors``'.
 """
 
 from __future__ import annotations
 
 import argparse
 import os
-import time
-from concurrent.futures import ProcessPoolExecutor
-from pathlib import Path
-
-ROOT = Path(__file__).resolve().parents[1]
-
-
-def study(seed: int, shuffles: int) -> str:
-    from discrete_actions.experiences import collect, load
-    from discrete_actions.pipeline import Config, Pipeline
-    from discrete_actions.planning import models_from_result
-    from discrete_actions.validation import effect_errors
-
-    t0 = time.perf_counter()
-    es = load(ROOT / "data" / "experiences.npz") if seed == 0 else collect(seed=seed)
-    pipe = Pipeline(es)
-    res = pipe.run(Config())
-    acts = res.actions
-    names = sorted({a.label for a in acts})
-    purity = sum(a.purity for a in acts) / len(acts) if acts else 0.0
-    agree = sum(a.agree for a in acts)
-    null = [len(pipe.shuffled(seed=1000 + s).run(Config()).actions) for s in range(shuffles)]
-    ok = len(names) >= 4 and purity >= 0.7 and agree * 2 > len(acts)
-    err = abs(effect_errors(models_from_result(res, pipe))).mean(axis=0) if acts else (float("nan"),) * 2
-    return (
-        f"| {seed} | {len(acts)} | {len(names)} ({', '.join(names)}) | {purity:.0%} | {agree}/{len(acts)} "
-        f"| {'yes' if ok else 'NO'} | {null} | {err[0]:.1f} mm/s, {err[1]:.1f} deg/s "
-        f"| {time.perf_counter() - t0:.0f} s |"
-    )
 
 
 def main() -> None:
+    from discrete_actions import sweep
+
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2, 3, 4, 5])
-    ap.add_argument("--shuffles", type=int, default=5)
-    ap.add_argument("--jobs", type=int, default=min(2, os.cpu_count() or 1))
+    ap.add_argument("--seeds", default="0-5", help="data seeds, e.g. 0-5 or 0,3,7 (default 0-5)")
+    ap.add_argument("--shuffles", type=int, default=5, help="shuffled copies per seed (default 5)")
+    ap.add_argument("--workers", type=int, default=min(2, os.cpu_count() or 1))
+    ap.add_argument("--out", default=None, help="keep the sweep's DIR here (default: a temporary one)")
     args = ap.parse_args()
-    print("| seed | actions | motion names | mean purity | names agree | criteria met | actions on shuffled "
-          "| model effect error | time |")  # fmt: skip
-    print("|---|---|---|---|---|---|---|---|---|")
-    with ProcessPoolExecutor(args.jobs) as pool:
-        for row in pool.map(study, args.seeds, [args.shuffles] * len(args.seeds)):
-            print(row, flush=True)
+    rows = sweep.run(args.seeds, shuffles=args.shuffles, workers=args.workers, out=args.out)
+    if rows.failures:
+        raise SystemExit(f"{len(rows.failures)} task(s) failed: {rows.failures[0]['error']}")
+
+    def show(x):
+        return "-" if x is None else f"{x:.0%}"
+
+    print("| seed | actions | motion names | experience purity | recall | criteria met | actions on shuffled |")
+    print("|---|---|---|---|---|---|---|")
+    for seed in sweep.parse_seeds(args.seeds):
+        real = next(r for r in rows if r.data_seed == seed and r.shuffle == 0)
+        null = [r.actions for r in rows if r.data_seed == seed and r.shuffle > 0]
+        # issue 3's criteria: at least four motions told apart, and (where the truth is known)
+        # actions whose experiences mostly do what the action's name says
+        ok = real.names >= 4 and (real.experience_purity is None or real.experience_purity >= 0.7)
+        names = ", ".join(sorted(set(real.labels)))
+        print(f"| {seed} | {real.actions} | {real.names} ({names}) | {show(real.experience_purity)} "
+              f"| {show(real.recall)} | {'yes' if ok else 'NO'} | {null} |")  # fmt: skip
 
 
 if __name__ == "__main__":
