@@ -44,6 +44,7 @@ sweep half way). Items are separated by ``;``. It changes no result and is not a
 from __future__ import annotations
 
 import argparse
+import asyncio
 import csv
 import importlib.util
 import io
@@ -836,7 +837,8 @@ def execute(sweep: Sweep, out: str | os.PathLike, backend: Backend = Backend(), 
         raise
     except DiscreteActionsError:
         raise
-    except Exception as e:  # a worker killed, a cluster lost: the jobs' own errors never get here
+    except (Exception, asyncio.CancelledError) as e:  # a worker killed, a cluster lost (the jobs' own errors
+        # never get here: run_task returns them); asyncio's CancelledError is a BaseException
         raise BackendError(
             f"the {backend.name} backend failed ({_one_line(e)}); the finished tasks are kept in {lay.root}: "
             "run the same command again to compute the rest"

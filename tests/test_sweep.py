@@ -295,3 +295,15 @@ def test_summary_reports_the_false_action_rate(reference):
     x = sum(int(r["actions"]) > 0 for r in null)
     lo, hi = sw.clopper_pearson(x, len(null))
     assert f"| {len(null)} | {x} | {x / len(null):.3f} | [{lo:.3f}, {hi:.3f}] |" in line
+
+
+def test_the_columns_are_documented_in_the_help_and_the_readme(capsys):
+    with pytest.raises(SystemExit):
+        cli_main(["sweep", "--help"])
+    help_text = capsys.readouterr().out
+    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+    for column in [*sw.RESULT_COLUMNS, *sw.TIMING_COLUMNS]:
+        if column not in sw.STAGES:
+            assert f"`{column}` |" in readme, column
+            assert f"\n  {column} " in help_text, column
+    assert all(stage in help_text for stage in sw.STAGES)
