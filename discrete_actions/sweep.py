@@ -689,7 +689,7 @@ class _Session:
                 stack.callback(cluster.close)
                 client = distributed.Client(cluster)
                 stack.callback(client.close)
-            stack.enter_context(joblib.parallel_config(backend="dask", n_jobs=-1, client=client))
+            stack.enter_context(joblib.parallel_config(backend=_register_dask(), n_jobs=-1, client=client))
             # Each task carries its data set (a cluster has no shared disk): a few MB to tens of
             # MB in the graph by design, which distributed warns about for every task.
             stack.enter_context(warnings.catch_warnings())
@@ -701,6 +701,25 @@ class _Session:
 
     def __exit__(self, *exc) -> None:
         self._stack.close()
+
+
+def _register_dask() -> str:
+    """joblib's Dask backend, registered under a name of ours with one change.
+
+    joblib runs a call in the calling process when its backend offers a single slot (its
+    ``n_jobs == 1`` shortcut), so a cluster of one worker thread would silently compute on the
+    client. The tasks must run on the cluster whatever its size: claim at least two slots
+    (the second task simply waits in the scheduler's queue).
+    """
+    import joblib
+    from joblib._dask import DaskDistributedBackend  # joblib's own class; no public name for it
+
+    class ClusterOnly(DaskDistributedBackend):
+        def effective_n_jobs(self, n_jobs):
+            return max(2, super().effective_n_jobs(n_jobs))
+
+    joblib.register_parallel_backend("discrete-actions-dask", ClusterOnly)
+    return "discrete-actions-dask"
 
 
 def _connect(distributed, address: str):

@@ -119,6 +119,21 @@ def test_two_loky_workers_and_a_dask_cluster_give_the_same_results(reference, tm
     assert len(frame) == len(rows) == N_TASKS * 4 and list(frame.columns) == list(sw.RESULT_COLUMNS)
 
 
+def test_run_accepts_a_dask_client(reference, tmp_path):
+    distributed = pytest.importorskip("distributed")
+    out = with_data(reference, tmp_path / "sweep")
+    (out / "tasks").mkdir()
+    for f in sorted((reference[0] / "tasks").iterdir())[1:]:  # all but one task already done
+        shutil.copy(f, out / "tasks")
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=True, dashboard_address=None) as c:
+        with distributed.Client(c) as client:
+            res = sw.run("1-2", out=out, client=client, progress=False, **CHEAP)
+    assert res.ran == 1 and res.done == N_TASKS
+    assert (out / "results.csv").read_bytes() == reference[1]
+    (worker_pid,) = {t["pid"] for t in res.timings if t["kind"] == "task" and t["run"] == 2}
+    assert worker_pid != os.getpid()
+
+
 def test_a_finished_sweep_computes_nothing_again(reference):
     out, expected = reference
     res = sw.run("1-2", out=out, workers=1, progress=False, **CHEAP)
