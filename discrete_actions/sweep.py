@@ -45,6 +45,7 @@ from __future__ import annotations
 
 import argparse
 import asyncio
+import contextlib
 import csv
 import importlib.util
 import io
@@ -53,9 +54,11 @@ import json
 import math
 import os
 import shutil
+import signal
 import socket
 import sys
 import tempfile
+import threading
 import time
 import traceback
 import warnings
@@ -658,8 +661,6 @@ class _Session:
         self._stack = None
 
     def __enter__(self) -> _Session:
-        import contextlib
-
         import joblib
 
         b = self.backend
@@ -682,10 +683,11 @@ class _Session:
                 threads = str(max(1, (os.cpu_count() or 1) // n))
                 env = {v: threads for v in ("NUMBA_NUM_THREADS", "OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS",
                                             "MKL_NUM_THREADS")}  # fmt: skip
-                cluster = distributed.LocalCluster(
-                    n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
-                    silence_logs=logging.ERROR, env=env,
-                )  # fmt: skip
+                with _sigint_ignored():  # the worker processes inherit it (see _sigint_ignored)
+                    cluster = distributed.LocalCluster(
+                        n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
+                        silence_logs=logging.ERROR, env=env,
+                    )  # fmt: skip
                 stack.callback(cluster.close)
                 client = distributed.Client(cluster)
                 stack.callback(client.close)
@@ -701,6 +703,25 @@ class _Session:
 
     def __exit__(self, *exc) -> None:
         self._stack.close()
+
+
+@contextlib.contextmanager
+def _sigint_ignored() -> Iterator[None]:
+    """Ignore Ctrl-C while the LocalCluster starts its worker processes.
+
+    A terminal's Ctrl-C goes to the whole process group. The client stops the sweep and closes
+    the cluster; the workers need not each print a traceback of their own. An ignored signal
+    stays ignored in a child process (and Python then installs no KeyboardInterrupt handler).
+    Only the main thread may change a signal's handler; elsewhere nothing changes.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    old = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, old)
 
 
 def _register_dask() -> str:
