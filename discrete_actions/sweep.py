@@ -429,7 +429,14 @@ def _truth_scores(actions, result, es, truth) -> tuple[float | None, float | Non
     from . import truth as world
 
     scores = [world.score_action(a, result, es, truth=truth) for a in actions]
-    return (float(np.mean([s.experience_purity for s in scores])), float(np.mean([s.recall for s in scores])))
+    return _mean([s.experience_purity for s in scores]), _mean([s.recall for s in scores])
+
+
+def _mean(values: Sequence[float]) -> float | None:
+    """The mean over the actions that have the figure (truth.py gives NaN where a share has
+    nothing to count); None if none has it."""
+    v = [x for x in values if not math.isnan(x)]
+    return float(np.mean(v)) if v else None
 
 
 def _true_names(es):
