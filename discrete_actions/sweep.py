@@ -755,8 +755,7 @@ def _connect(distributed, address: str):
         return distributed.Client(address, timeout=SCHEDULER_TIMEOUT)
     except (OSError, TimeoutError, ValueError) as e:
         raise DiscreteActionsError(
-            f"--scheduler {address!r}: no Dask scheduler reachable within {SCHEDULER_TIMEOUT:g} s "
-            f"({_one_line(e)})"
+            f"--scheduler {address!r}: no Dask scheduler reachable within {SCHEDULER_TIMEOUT:g} s ({_one_line(e)})"
         ) from None
 
 
@@ -1018,7 +1017,8 @@ def summary_markdown(sweep: Sweep, res: SweepResults) -> str:
         "# Sweep summary",
         "",
         f"{res.done} of {res.tasks} tasks done ({failed} failed in the last run)"
-        + (", interrupted" if res.interrupted else "") + f"; {len(res.rows)} rows in results.csv.",
+        + (", interrupted" if res.interrupted else "")
+        + f"; {len(res.rows)} rows in results.csv.",
         f"Data seeds {_fmt_seeds(sweep.seeds)}; --seed {sweep.seed}; {sweep.shuffles} parameter shuffle(s) per "
         f"data set; R = {sweep.randomizations}; {sweep.wheels} wheels, {sweep.null} null, {sweep.open_space} "
         f"open-space runs of {_fmt_durations(sweep.durations)} s.",
