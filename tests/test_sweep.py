@@ -119,19 +119,24 @@ def test_two_loky_workers_and_a_dask_cluster_give_the_same_results(reference, tm
     assert len(frame) == len(rows) == N_TASKS * 4 and list(frame.columns) == list(sw.RESULT_COLUMNS)
 
 
-def test_run_accepts_a_dask_client(reference, tmp_path):
+def test_run_on_an_existing_cluster_by_address_or_client(reference, tmp_path):
     distributed = pytest.importorskip("distributed")
     out = with_data(reference, tmp_path / "sweep")
     (out / "tasks").mkdir()
-    for f in sorted((reference[0] / "tasks").iterdir())[1:]:  # all but one task already done
+    done = sorted((reference[0] / "tasks").iterdir())
+    for f in done[2:]:  # all but two tasks already done: one for each way in
         shutil.copy(f, out / "tasks")
     with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=True, dashboard_address=None) as c:
+        shutil.copy(done[1], out / "tasks")
+        res = sw.run("1-2", out=out, scheduler=c.scheduler_address, progress=False, **CHEAP)
+        assert res.ran == 1 and res.done == N_TASKS
+        (out / "tasks" / done[1].name).unlink()
         with distributed.Client(c) as client:
             res = sw.run("1-2", out=out, client=client, progress=False, **CHEAP)
     assert res.ran == 1 and res.done == N_TASKS
     assert (out / "results.csv").read_bytes() == reference[1]
-    (worker_pid,) = {t["pid"] for t in res.timings if t["kind"] == "task" and t["run"] == 2}
-    assert worker_pid != os.getpid()
+    pids = {t["pid"] for t in res.timings if t["kind"] == "task" and t["run"] >= 2}
+    assert len(pids) == 1 and os.getpid() not in pids  # both on the cluster's one worker, not here
 
 
 def test_a_finished_sweep_computes_nothing_again(reference):
