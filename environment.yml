@@ -14,6 +14,7 @@ dependencies:
   - pymunk>=6.6
   - matplotlib>=3.7
   - tslearn>=0.6
+  - scikit-learn>=1.2  # the summary-feature baseline (discrete_actions/baselines.py)
   - jupyterlab>=4.0
   - ipywidgets>=8.0
   # tests
