@@ -26,8 +26,10 @@ seeds and "control" the median over the control seeds:
 
 All three must hold to call the actions discrete. If the control's slope is itself below 0.35
 (the method does not follow k even without regimes), (c) cannot discriminate: it is reported
-as uninformative and the verdict rests on (a) and (b). The summary-feature baseline and the Euclidean (band 0) rows are reported
-beside DTW, with no criterion attached: whether DTW matters is the issue's item 4.
+as uninformative and the verdict rests on (a) and (b).
+
+The summary-feature baseline and the Euclidean (band 0) rows are reported beside DTW, with no
+criterion attached: whether DTW matters is the issue's item 4.
 """
 
 from __future__ import annotations
