@@ -53,6 +53,7 @@ K_ARI = (6, 8, 12)
 CLUSTER_SEEDS = (0, 1, 2)
 CONTROL_KS = (6, 8, 12)
 ENGINES = {"full DTW": {"band": None}, "band 5": {"band": 5}, "Euclidean (band 0)": {"band": 0}, "features": {}}
+ENGINES["features, unstandardised"] = {}  # k = 8 only, beside the others
 MARGIN = 0.2  # ARI, (a) and (b)
 ARI_FLOOR = 0.5  # (a)
 SLOPE_RATIO = 0.5  # (c)
@@ -63,13 +64,16 @@ class FeaturePipeline(Pipeline):
     """``Pipeline`` with the alphabet and tokens stages of the summary-feature baseline.
 
     The cache keys still name the DTW fields (band, max_iter, engine): they are the same for
-    every run here, and this pipeline is never mixed with a DTW one.
+    every run here, and this pipeline is never mixed with a DTW one. ``standardize=False`` is
+    the unstandardised variant, where the within-window spreads weigh almost nothing.
     """
+
+    standardize = True
 
     def alphabet(self, cfg: Config):
         def compute():
             X, _, _ = self.sequences(cfg)
-            return baselines.fit_features(X, cfg.k, cfg.seed)
+            return baselines.fit_features(X, cfg.k, cfg.seed, standardize=self.standardize)
 
         return self._cached("alphabet", cfg, compute)
 
@@ -81,6 +85,10 @@ class FeaturePipeline(Pipeline):
             return labels, owner, outcomes.counts(labels, owner, self.es.n, cfg.k)
 
         return self._cached("tokens", cfg, compute)
+
+
+class RawFeaturePipeline(FeaturePipeline):
+    standardize = False
 
 
 def simulated(seed: int, cache: Path) -> Path:
@@ -102,12 +110,13 @@ class Runs:
         self.real_seeds, self.control_seeds = real_seeds, control_seeds
 
     def pipe(self, data: str, engine: str) -> Pipeline:
-        key = (data, engine == "features")
+        key = (data, engine)
         if key not in self.pipes:
             kind, s = data.split(":")
             es = load(simulated(int(s), self.cache)) if kind == "real" else control.smooth_set(int(s))
             self.pipes = {k: v for k, v in self.pipes.items() if k[0] == data}  # one data set in memory
-            self.pipes[key] = (FeaturePipeline if engine == "features" else Pipeline)(es)
+            classes = {"features": FeaturePipeline, "features, unstandardised": RawFeaturePipeline}
+            self.pipes[key] = classes.get(engine, Pipeline)(es)
         return self.pipes[key]
 
     def get(self, data: str, engine: str, k: int = 8, seed: int = 0) -> dict:
