@@ -70,13 +70,12 @@ from pathlib import Path
 import numpy as np
 
 from .checks import DiscreteActionsError, check_choice, check_float, check_int
+from .config import CORRECTIONS, ENGINES  # no numerical library: `sweep --help` stays fast
 from .files import write_text
 
 SCHEMA = "discrete-actions/sweep/1"
 METHODS = ("paper", "all-centroids")
 BACKENDS = ("loky", "dask")
-ENGINES = ("numba", "tslearn")  # alphabet.ENGINES, repeated so `sweep --help` needs no numba import
-CORRECTIONS = ("none", "holm", "bh")  # actions.CORRECTIONS
 TEST_HOOK = "DISCRETE_ACTIONS_SWEEP_TEST"
 INSTALL_HINT = "pip install 'discrete-actions[sweep]' (or: pip install 'dask[distributed]')"
 SCHEDULER_TIMEOUT = 5.0  # seconds to reach a --scheduler before giving up

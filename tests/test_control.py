@@ -104,10 +104,12 @@ def test_neighbouring_commands_give_close_channel_means(es):
     assert jumps[:, 3].max() < 10.0  # deg/s
 
 
-def test_the_simulator_is_not_smooth_by_the_same_measure():
-    # The check can fail: on the robot's data some neighbouring commands end in a wall.
-    jumps = control.neighbour_jumps(load_shipped(), radius=20.0)
-    assert jumps[:, :3].max() > 60.0
+def test_the_simulator_is_not_smooth_by_the_same_measure(es):
+    # The check can fail: on the robot's data some neighbouring commands end in a wall or a box,
+    # so its largest jump between neighbouring commands is well above the control's.
+    real = control.neighbour_jumps(load_shipped(), radius=20.0)[:, :3].max()
+    smooth = control.neighbour_jumps(es, radius=20.0)[:, :3].max()
+    assert real > 1.5 * smooth
 
 
 def test_null_runs_sit_still_up_to_noise(es):

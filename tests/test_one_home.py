@@ -42,7 +42,8 @@ FACTS = [
     ("the DTW engines", r"\(\s*\"numba\",\s*\"tslearn\"\s*\)", "config.py", NOTEBOOKS),
     ("the randomization tie tolerance", r"TIE_TOL\s*=", "checks.py", ()),
     ("the significance-level check", r"check_float\([^)\n]*alpha", "checks.py", ()),
-    ("the still-speed threshold, 40 mm/s", r"(?<![\w.])40\.0(?![\w.])", "naming.py", ()),
+    ("the still-speed threshold, 40 mm/s", r"(?<![\w.])40\.0(?![\w.])", "naming.py",
+     (("control.py", "open_space_swing"),)),  # the control's speed swing, another fact  # fmt: skip
     ("the pen size, 5 m", r"\"size\",\s*5(\.0)?\b|\bsize: float = 5(\.0)?\b", "world.py", ()),
     # Planning geometry: the goal disc, the step, the time limit, the reachable goal centres.
     ("the goal radius, 0.3 m", r"(radius|goal_radius\")\W[^\n=:]*[=:]\s*0\.3\b|Circle\([^)\n]*\b0\.3\b", "planning.py",
