@@ -16,13 +16,16 @@ $(STAMP): pyproject.toml
 reproduce: $(STAMP)
 	$(PY) -m discrete_actions reproduce --data data/experiences.npz --out results
 
-test: $(STAMP)
-	$(PY) -m ruff check discrete_actions tests benchmarks tools notebooks
+# `make lint` first: a lint or type error fails `make test` (and so CI) before the long tests.
+test: lint
 	$(PY) -m discrete_actions doctor  # also compiles the DTW engine once, before any kernel needs it
 	$(PY) -m pytest tests --nbval notebooks --nbval-sanitize-with notebooks/sanitize.cfg --nbval-cell-timeout=900
 
+# ruff's rules and mypy's settings are in pyproject.toml ([tool.ruff], [tool.mypy]).
 lint: $(STAMP)
 	$(PY) -m ruff check discrete_actions tests benchmarks tools notebooks
+	$(PY) -m ruff format --check discrete_actions tests benchmarks tools notebooks
+	$(PY) -m mypy
 
 lab: $(STAMP)
 	$(PY) -m discrete_actions doctor --lab-settings

@@ -28,6 +28,7 @@ dependencies:
   - nbval>=0.10
   - hypothesis>=6.80
   - ruff>=0.4
+  - mypy>=1.8
   - nbformat>=5.9
   - nbclient>=0.8
   # a precaution: ipykernel 7.x can drop a shell reply and sit idle (ipykernel#1554)
