@@ -95,14 +95,14 @@ def models_from_result(result: Result, es: ExperienceSet) -> list[ActionModel]:
             mine = (owner == e) & (labels == a.centroid)
             rows = (starts[mine][:, None] + np.arange(cfg.L)).ravel()
             per_run.append(es.samples[rows][:, 3:5].mean(axis=0))
-        per_run = np.array(per_run)
+        effects = np.array(per_run)  # (runs, 2): each run's mean v and w
         name = a.label if names.count(a.label) == 1 else f"{a.label} (C{a.centroid})"
         models.append(
             ActionModel(
                 name=name,
                 command=(float(command[0]), float(command[1])),
-                effect=(float(per_run[:, 0].mean()), float(per_run[:, 1].mean())),
-                spread=(float(per_run[:, 0].std()), float(per_run[:, 1].std())),
+                effect=(float(effects[:, 0].mean()), float(effects[:, 1].mean())),
+                spread=(float(effects[:, 0].std()), float(effects[:, 1].std())),
                 centroid=a.centroid,
                 evidence=len(per_run),
             )
@@ -194,7 +194,10 @@ def plan(
     # predict()'s trigonometry runs once per action, not once per action and node.
     origin = (0.0, 0.0, 0.0)
     moves = [(*predict(origin, m, step / 2)[:2], *predict(origin, m, step)) for m in models]
-    frontier = [(h(start[0], start[1]), 0, 0.0, start, ())]
+    # (f = g + h, tie-break tick, g, pose, the path of action indices)
+    frontier: list[tuple[float, int, float, tuple[float, float, float], tuple[int, ...]]] = [
+        (h(start[0], start[1]), 0, 0.0, start, ())
+    ]
     seen = {_key(start)}
     tick = 0
     while frontier and tick < max_expansions:
@@ -258,7 +261,8 @@ def run_trial(
         raise DiscreteActionsError(f"the {action_set} action set is empty: no actions to plan with")
     rng = check_random_state(seed)
     poses = [tuple(sim.pose)]
-    t, replans, queue = 0.0, 0, []
+    t, replans = 0.0, 0
+    queue: list[int] = []  # the plan's action indices still to drive
     half = sim.robot.length / 2
     while t < time_limit - 1e-9:
         pose = tuple(sim.pose)
