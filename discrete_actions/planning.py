@@ -301,12 +301,13 @@ def run_trial(
 
 
 def check_goal(goal: tuple[float, float], radius: float, world: World) -> None:
-    """A goal disc the robot's centre can reach: inside the pen, clear of the walls."""
-    lo, hi = world.margin, world.size - world.margin
+    """A goal disc the robot's centre can reach: inside the pen, clear of the walls (``goal_range``)."""
+    radius = check_float("radius", radius, 0.05, 2.0)
+    lo, hi = goal_range(world, radius)
     x, y = (check_float(f"goal {c}", v) for c, v in zip("xy", goal))
     if not (lo <= x <= hi and lo <= y <= hi):
         raise DiscreteActionsError(
-            f"goal ({x:g}, {y:g}) is out of reach: the robot's centre stays in [{lo:g}, {hi:g}] m on both axes"
+            f"goal ({x:g}, {y:g}) is out of reach: a disc of radius {radius:g} m must be centred in [{lo:g}, {hi:g}] m"
         )
 
 

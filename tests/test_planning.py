@@ -119,6 +119,20 @@ def test_bad_goals_and_empty_sets_are_clear_errors():
         planning.run_trial(sim, "magic", TINY, (2.0, 2.0))
 
 
+def test_the_goal_check_uses_the_radius():
+    """run_trial accepts the goals goal_range gives (the widget's and the tasks'): the whole disc
+    clear of the walls, for the trial's radius; a radius of zero or less is never reached."""
+    sim = Simulator(seed=0)
+    lo, hi = planning.goal_range(radius=0.5)
+    with pytest.raises(DiscreteActionsError, match="out of reach"):  # the centre reachable, the disc not clear
+        planning.run_trial(sim, "handcoded", TINY, (hi + 0.1, 2.5), radius=0.5)
+    with pytest.raises(DiscreteActionsError, match="out of reach"):
+        planning.run_trial(sim, "handcoded", TINY, (2.5, lo - 0.1), radius=0.5)
+    for radius in (0.0, -0.3, float("nan")):
+        with pytest.raises(DiscreteActionsError, match="radius"):
+            planning.run_trial(sim, "handcoded", TINY, (2.5, 2.5), radius=radius)
+
+
 def test_handcoded_actions_reach_goals_in_the_simulator():
     tasks = planning.tasks(4, seed=3)
     assert all(math.dist(t.start[:2], t.goal) >= 1.5 for t in tasks)
