@@ -29,7 +29,7 @@ def check_int(name: str, value: object, lo: int | None = None, hi: int | None = 
     """Return ``value`` as an int, or raise naming ``name`` and the valid range."""
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
         raise DiscreteActionsError(f"{name} must be an integer, got {value!r}")
-    v = int(value)  # type: ignore[arg-type]
+    v = int(value)
     if (lo is not None and v < lo) or (hi is not None and v > hi):
         raise DiscreteActionsError(f"{name} must be in {_range(lo, hi)}, got {v}")
     return v
@@ -46,7 +46,7 @@ def check_float(
 ) -> float:
     """Return ``value`` as a finite float in the range, or raise naming ``name``."""
     try:
-        v = float(value)  # type: ignore[arg-type]
+        v = float(value)  # type: ignore[arg-type]  # any object: float() takes it or raises, caught below
     except (TypeError, ValueError):
         raise DiscreteActionsError(f"{name} must be a number, got {value!r}") from None
     bad = not math.isfinite(v)
@@ -72,7 +72,7 @@ def check_choice(name: str, value: object, choices: Iterable[str]) -> str:
     choices = tuple(choices)
     if value not in choices:
         raise DiscreteActionsError(f"{name} must be one of {', '.join(map(repr, choices))}, got {value!r}")
-    return value  # type: ignore[return-value]
+    return value
 
 
 def check_random_state(seed: object, name: str = "seed") -> np.random.Generator:

@@ -50,7 +50,7 @@ def _unanswered(answer: object) -> Feedback | None:
 
 def _number(answer: object, what: str) -> float | Feedback:
     try:
-        value = float(answer)  # type: ignore[arg-type]
+        value = float(answer)  # type: ignore[arg-type]  # any object: float() takes it or raises, caught below
     except (TypeError, ValueError):
         return Feedback(False, f"{what} should be a number, got {answer!r}.")
     if not math.isfinite(value):
@@ -81,9 +81,10 @@ def spin_in_place(r: object, l: object = None) -> Feedback:  # noqa: E741
     if (f := _unanswered(r)) is not None or (f := _unanswered(l)) is not None:
         return f
     r_, l_ = _number(r, "r"), _number(l, "l")
-    for v in (r_, l_):
-        if isinstance(v, Feedback):
-            return v
+    if isinstance(r_, Feedback):  # one isinstance per name: a loop over both narrows neither
+        return r_
+    if isinstance(l_, Feedback):
+        return l_
     if r_ == l_:
         return Feedback(False, "With r = l the robot drives straight (or stands still); pick r != l.")
     if max(abs(r_), abs(l_)) > 400:
