@@ -228,7 +228,7 @@ def smooth_set(
         "package_version": __version__,
         "interventions": [],
     }
-    kwargs = {}
+    kwargs: dict = {}  # ExperienceSet's optional fields by name (mixed types)
     if "contact" in {f.name for f in fields(ExperienceSet)}:  # schema 2 records contact; here: never
         kwargs["contact"] = np.zeros(total, dtype=bool)
     return ExperienceSet(

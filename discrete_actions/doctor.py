@@ -107,13 +107,15 @@ def windowing() -> Check:
 
 def numba_cache() -> Check:
     """Where numba keeps the compiled DTW engine, whether it is warm, and whether it is writable."""
+    import numpy as np
+
     from . import dtw
 
     seconds = dtw.warm_up()  # compiles every kernel, or loads it from the cache
-    x = dtw.cdist([[[0.0], [1.0]]], [[[0.0], [2.0]]])
+    x = dtw.cdist(np.array([[[0.0], [1.0]]]), np.array([[[0.0], [2.0]]]))
     if abs(float(x[0, 0]) - 1.0) > 1e-12:
         return Check("numba cache", False, f"the DTW engine computed {x[0, 0]} for a distance of 1")
-    cache = getattr(dtw._cdist, "_cache", None)
+    cache = getattr(dtw._cdist, "_cache", None)  # noqa: SLF001 -- the numba kernel itself: its cache, to report
     folder = Path(getattr(cache, "_cache_path", "") or tempfile.gettempdir())
     writable = folder.is_dir() and os.access(folder, os.W_OK)
     entries = len(list(folder.glob("dtw.*.nbi"))) if folder.is_dir() else 0

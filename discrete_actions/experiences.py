@@ -130,7 +130,7 @@ class ExperienceSet:
     def from_recordings(
         cls,
         recordings: Sequence[Recording],
-        controller: Sequence[str],
+        controller: Sequence[str] | np.ndarray,
         params: np.ndarray,
         seed: int = 0,
         meta: dict | None = None,
@@ -429,7 +429,7 @@ def save(es: ExperienceSet, path: str | os.PathLike) -> Path:
             "pen_seed": es.pen_seed.astype(np.int64),
         }
     with atomic_write(path) as f:
-        np.savez_compressed(f, **arrays)
+        np.savez_compressed(f, **arrays)  # type: ignore[arg-type]  # numpy's stub: a key might be allow_pickle (bool)
     return path
 
 

@@ -214,7 +214,7 @@ class Simulator:
         for noise in self._sonar_noise[k]:  # sonars_per_tick fires, each with its own draw
             self._fire(self._next_sonar, x, y, th, noise)
             self._next_sonar = (self._next_sonar + 1) % n
-        self._k = k + 1
+        self._k: int = k + 1  # the next row of the noise blocks (typed at its first assignment in the file)
 
     def place(self, x: float, y: float, theta: float) -> None:
         """Lift the robot to pose (x, y, theta) at rest, as an operator would.

@@ -88,7 +88,7 @@ def build_pen(space: pymunk.Space, spec: PenSpec, rng: np.random.Generator) -> l
         m = float(rng.uniform(*spec.light_mass))
         body = pymunk.Body(m, pymunk.moment_for_circle(m, 0.0, r))
         body.position = free_spot(r)
-        shape = pymunk.Circle(body, r)
+        shape: pymunk.Shape = pymunk.Circle(body, r)  # a Poly in the loop below
         shape.friction = 0.5
         _add_object(space, body, shape, m, r, spec.ground_friction)
         bodies.append(body)
