@@ -139,8 +139,8 @@ def summary_markdown(result: Result, es: ExperienceSet) -> str:
     lines.append("| centroid | outcome | " + " | ".join(ct.controllers) + " |")
     lines.append("|---|---|" + "---|" * len(ct.controllers))
     for c, label in enumerate(result.outcome_labels):
-        cells = [f"{result.signs[i, c]} (p = {ct.p[i, c]:.2g})" for i in range(len(ct.controllers))]
-        lines.append(f"| C{c} | {label} | " + " | ".join(cells) + " |")
+        signs = [f"{result.signs[i, c]} (p = {ct.p[i, c]:.2g})" for i in range(len(ct.controllers))]
+        lines.append(f"| C{c} | {label} | " + " | ".join(signs) + " |")
     if result.notes:
         lines += ["", "Notes:", *[f"- {n}" for n in result.notes]]
     lines += ["", "![Figure 1](figure1.png)", "", "![Figure 2](figure2.png)", ""]

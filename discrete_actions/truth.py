@@ -52,8 +52,9 @@ from .checks import DiscreteActionsError, check_float
 from .robot import RobotSpec
 
 if TYPE_CHECKING:
+    from .actions import Action
     from .experiences import ExperienceSet
-    from .pipeline import Action, Result
+    from .pipeline import Result
 
 BLOCKED = "blocked"
 MIN_FREE_SECONDS = 1.0  # s of contact-free motion below which a run is blocked
