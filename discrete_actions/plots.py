@@ -17,6 +17,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pymunk
 from matplotlib import animation
+from matplotlib.figure import SubFigure
 from matplotlib.patches import Circle, Polygon
 
 from .experiences import PARAM_RANGE, ExperienceSet
@@ -45,7 +46,8 @@ def axes_or_new(
     """``ax``'s figure and ``ax``, or a new figure of ``size`` inches with one axes (how every
     one-panel picture of ``plots`` and ``figures`` takes its ``ax``)."""
     if ax is not None:
-        return ax.figure, ax
+        fig = ax.figure  # a SubFigure if ax is in one: return the Figure it belongs to
+        return (fig.figure if isinstance(fig, SubFigure) else fig), ax
     fig, ax = plt.subplots(figsize=size, dpi=dpi)
     return fig, ax
 
@@ -58,7 +60,7 @@ def draw_pen(ax: plt.Axes, sim: Simulator, robot: bool = True) -> list:
     ax.plot([0, s, s, 0, 0], [0, 0, s, s, 0], color="black", lw=2)
     artists = []
     for shape in sim.space.shapes:
-        body = shape.body
+        body = _body(shape)
         if body.body_type != pymunk.Body.DYNAMIC or body is sim.body:
             continue
         heavy = body.mass >= 10.0  # too heavy to push: where the robot gets stuck
@@ -74,14 +76,14 @@ def draw_pen(ax: plt.Axes, sim: Simulator, robot: bool = True) -> list:
     return artists
 
 
-def draw_robot(ax: plt.Axes, pose: Sequence[float], sim: Simulator, color: str = "#0072B2") -> Polygon:
+def draw_robot(ax: plt.Axes, pose: Sequence[float] | np.ndarray, sim: Simulator, color: str = "#0072B2") -> Polygon:
     """Draw the robot's body at ``pose`` on ``ax``, a notch marking its front; returns its patch."""
     patch = Polygon(_robot_outline(pose, sim), closed=True, facecolor=color, edgecolor="black", alpha=0.8)
     ax.add_patch(patch)
     return patch
 
 
-def _robot_outline(pose: Sequence[float], sim: Simulator) -> np.ndarray:
+def _robot_outline(pose: Sequence[float] | np.ndarray, sim: Simulator) -> np.ndarray:
     x, y, th = pose
     hl, hw = sim.robot.length / 2, sim.robot.width / 2
     local = np.array([[-hl, -hw], [hl, -hw], [hl + 0.08, 0.0], [hl, hw], [-hl, hw]])
@@ -89,11 +91,18 @@ def _robot_outline(pose: Sequence[float], sim: Simulator) -> np.ndarray:
     return local @ np.array([[c, s], [-s, c]]) + [x, y]
 
 
-def _shape_patch(ax: plt.Axes, shape: pymunk.Shape, **style):
+def _body(shape: pymunk.Shape) -> pymunk.Body:
+    """The body of a shape in a space (pymunk types it optional: a shape may be made without one)."""
+    assert shape.body is not None
+    return shape.body
+
+
+def _shape_patch(ax: plt.Axes, shape: pymunk.Shape, **style) -> Circle | Polygon:
+    patch: Circle | Polygon
     if isinstance(shape, pymunk.Circle):
-        patch = Circle(tuple(shape.body.position), shape.radius, **style)
+        patch = Circle(_body(shape).position, shape.radius, **style)  # a Vec2d is an (x, y) tuple
     else:
-        patch = Polygon([tuple(shape.body.local_to_world(v)) for v in shape.get_vertices()], closed=True, **style)
+        patch = Polygon([tuple(_body(shape).local_to_world(v)) for v in shape.get_vertices()], closed=True, **style)
     ax.add_patch(patch)
     return patch
 
@@ -136,10 +145,10 @@ def traces(samples: np.ndarray, title: str = "Sensor traces", sonar: np.ndarray 
 def animate_run(sim: Simulator, r: float, l: float, seconds: float = 8.0, every: int = 20) -> animation.FuncAnimation:
     """Run wheels(r, l) on ``sim`` and return an animation of the pen (one frame per ``every`` ticks)."""
     frames = []
-    movable = [s for s in sim.space.shapes if s.body.body_type == pymunk.Body.DYNAMIC and s.body is not sim.body]
+    movable = [s for s in sim.space.shapes if _body(s).body_type == pymunk.Body.DYNAMIC and s.body is not sim.body]
     for t in range(int(round(seconds / DT))):
         if t % every == 0:
-            frames.append((sim.pose, [(tuple(s.body.position), s.body.angle) for s in movable]))
+            frames.append((sim.pose, [(tuple(_body(s).position), _body(s).angle) for s in movable]))
         sim.step(r, l)
     fig, ax = plt.subplots(figsize=(4.0, 4.0), dpi=60)  # small frames: the notebook embeds them
     patches = draw_pen(ax, sim, robot=False)
