@@ -9,6 +9,7 @@ whatever rule picked the experiences, because the rule never looks at the parame
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -29,7 +30,7 @@ class Distinctive:
         """Boolean (n_experiences, k): experience i is distinctive for centroid j."""
         return self.p < self.experience_alpha
 
-    def best(self, centroids: np.ndarray | None = None) -> np.ndarray:
+    def best(self, centroids: Sequence[int] | np.ndarray | None = None) -> np.ndarray:
         """Per experience, its most significant distinctive centroid among ``centroids`` (all
         by default), or -1 if it has none (Figure 1's markers)."""
         cols = np.arange(self.p.shape[1]) if centroids is None else np.asarray(centroids, dtype=int)

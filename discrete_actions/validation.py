@@ -55,11 +55,11 @@ def measured_motion(r: float, l: float, seconds: float = 5.0, seed: int = 0) -> 
     """
     seconds = check_float("seconds", seconds, 1.5, 10.0)
     sim = Simulator(seed=seed, pen=EMPTY_PEN)
-    pose = []
+    poses = []
     for _ in range(int(round(seconds / DT))):
         sim.step(r, l)
-        pose.append(sim.pose)
-    pose = np.array(pose[int(round(1.0 / DT)) :])
+        poses.append(sim.pose)
+    pose = np.array(poses[int(round(1.0 / DT)) :])
     heading = np.unwrap(pose[:, 2])
     step = np.diff(pose[:, :2], axis=0)
     forward = np.sum(step * np.c_[np.cos(heading[:-1]), np.sin(heading[:-1])], axis=1)
