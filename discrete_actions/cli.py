@@ -13,7 +13,7 @@ from __future__ import annotations
 import argparse
 import sys
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import TYPE_CHECKING
 
 from .checks import DiscreteActionsError
@@ -47,7 +47,7 @@ def _data_argument(parser: argparse.ArgumentParser) -> None:
 
 # The reproduce options: one per Config field, with its type, and its help without the default,
 # which comes from Config itself (its one home).
-_CONFIG_HELP = {
+_CONFIG_HELP: dict[str, tuple[Callable[[str], object], str]] = {
     "L": (int, "L-sequence length in samples (100 samples = 1 s)"),
     "M": (int, "L-sequences sampled for clustering"),
     "k": (int, "number of centroids"),

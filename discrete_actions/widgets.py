@@ -255,6 +255,7 @@ class MethodPanel(Panel):
         for i, (text, stage) in enumerate(steps):
             self.step(text, i, len(steps))
             out = stage(cfg)
+        assert isinstance(out, Result)  # the last step's: pipe.run
         return out
 
     def _draw_method(self, _values: dict) -> str:
