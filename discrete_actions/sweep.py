@@ -467,7 +467,7 @@ def evaluate(sweep: Sweep, task: Task, es) -> tuple[list[Row], dict[str, float]]
         for method, grid, alpha, correction in evaluations:
             cfg = Config(L=task.L, M=task.M, k=task.k, band=task.band, engine=task.engine, grid=grid, alpha=alpha,
                          correction=correction, seed=sweep.seed, randomizations=sweep.randomizations,
-                         **method_fields(method))  # fmt: skip
+                         **method_fields(method))  # type: ignore[arg-type]  # method_fields: str-valued fields only  # fmt: skip
             result = pipe.run(cfg)
             tested = [c for c in sorted(result.tests) if result.tests[c].m > 0]
             raw = np.array([result.tests[c].p_value for c in tested])
@@ -548,7 +548,7 @@ def prepare(out: str | os.PathLike, sweep: Sweep, force: bool = False) -> Layout
     lay = Layout(Path(out))
     if lay.root.exists() and not lay.root.is_dir():
         raise DiscreteActionsError(f"--out {str(lay.root)!r} exists and is not a directory")
-    record = {"schema": SCHEMA, "settings": sweep.settings()}
+    record: dict = {"schema": SCHEMA, "settings": sweep.settings()}  # sweep.json's JSON
     if lay.settings.exists():
         try:
             old = json.loads(lay.settings.read_text())
@@ -644,7 +644,8 @@ class Backend:
         if self.name == "loky":
             return f"loky, {self.workers or 'all'} worker(s)" + (" (in this process)" if self.workers == 1 else "")
         if self.client is not None:
-            return f"dask, the client's cluster {getattr(self.client, 'scheduler_info', dict)().get('address', '')}"
+            info = getattr(self.client, "scheduler_info", dict[str, str])()  # a Client's, or none
+            return f"dask, the client's cluster {info.get('address', '')}"
         if self.scheduler:
             return f"dask, scheduler {self.scheduler}"
         return f"dask, LocalCluster of {self.workers or os.cpu_count() or 1} workers"
@@ -664,7 +665,7 @@ class _Session:
 
     def __init__(self, backend: Backend) -> None:
         self.backend = backend
-        self._stack = None
+        self._stack = contextlib.ExitStack()  # empty until __enter__ opens the session's
 
     def __enter__(self) -> _Session:
         import joblib
@@ -1089,7 +1090,7 @@ def run(seeds: str | Iterable[int], *, out: str | os.PathLike | None = None, cli
     as on the command line. ``out=None`` uses a temporary DIR, deleted afterwards (nothing to
     resume then). Returns the rows of the whole sweep, done now or before.
     """
-    sweep = Sweep(seeds=seeds, **settings)
+    sweep = Sweep(seeds=parse_seeds(seeds), **settings)
     b = Backend(backend or ("dask" if client is not None or scheduler else "loky"), workers, scheduler, client)
     if out is not None:
         return execute(sweep, out, b, force, progress)
