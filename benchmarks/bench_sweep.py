@@ -40,8 +40,8 @@ def main() -> None:
         seed_dir = root / "data-only"
         sw.prepare(seed_dir, spec)
         t0 = time.perf_counter()
-        with sw._Session(sw.Backend("loky", 2)):
-            sw._simulate_missing(spec, sw.Layout(seed_dir), list(spec.seeds), 1, [], progress=False)
+        with sw._Session(sw.Backend("loky", 2)):  # noqa: SLF001 -- times the simulation stage alone
+            sw._simulate_missing(spec, sw.Layout(seed_dir), list(spec.seeds), 1, [], progress=False)  # noqa: SLF001
         t_sim = time.perf_counter() - t0
         print(f"## Sweep: {len(spec.seeds)} data seeds x {len(tasks) // len(spec.seeds)} settings = {len(tasks)} tasks "
               f"(k {args.k}, R {args.randomizations}, other settings the defaults)")  # fmt: skip

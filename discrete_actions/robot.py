@@ -326,7 +326,7 @@ class Simulator:
         if not fast:  # pragma: no cover -- exercised by the tests through _bind_public
             self._bind_public()
             return
-        cb, cm, cs = body._body, motor._body, space._space
+        cb, cm, cs = body._body, motor._body, space._space  # noqa: SLF001 -- pymunk's C handles, on purpose (above)
         info = _ffi.new("cpSegmentQueryInfo *")
         query, null, shape_filter = _lib.cpSpaceSegmentQueryFirst, _ffi.NULL, self._sonar_filter
         get_p, get_a, get_v = _lib.cpBodyGetPosition, _lib.cpBodyGetAngle, _lib.cpBodyGetVelocity
@@ -358,7 +358,7 @@ class Simulator:
             data = null
         except (MemoryError, RuntimeError):  # pragma: no cover -- no C callbacks here: pymunk's
             visit = _lib.ext_cpBodyArbiterIteratorFunc
-            data = _ffi.new_handle((body, lambda arbiter: touched.append(get_count(arbiter._arbiter)), (), {}))
+            data = _ffi.new_handle((body, lambda arbiter: touched.append(get_count(arbiter._arbiter)), (), {}))  # noqa: SLF001 -- its C handle
         self._arbiter_visit = (visit, data)  # kept alive with the simulator
 
         def touching() -> bool:

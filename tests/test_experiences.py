@@ -235,13 +235,13 @@ def test_a_wedged_robot_is_freed_like_the_papers_operator_did():
     sim.place(sim.pen.size - sim.robot.length / 2 - 0.01, 2.5, 0.0)  # nose against the east wall
     ctrl = Wheels(150, 150)
     _, _, pose = ex.run_experience(sim, ctrl, 10)
-    assert ex._wedged(ctrl, pose)  # pushed for 10 s and went nowhere
-    assert not ex._wedged(Null(), pose)  # standing still is what null is for
+    assert ex._wedged(ctrl, pose)  # noqa: SLF001 -- the rule itself is under test  # pushed for 10 s and went nowhere
+    assert not ex._wedged(Null(), pose)  # noqa: SLF001 -- as above  # standing still is what null is for
     x, y, th = sim.free_pose(np.random.default_rng(0))
     sim.place(x, y, th)
     assert sim.is_free()
     _, _, pose = ex.run_experience(sim, Wheels(150, 60), 10)
-    assert not ex._wedged(Wheels(150, 60), pose)
+    assert not ex._wedged(Wheels(150, 60), pose)  # noqa: SLF001 -- as above
 
 
 def test_interventions_are_recorded(small):

@@ -124,7 +124,7 @@ def test_the_c_bindings_do_what_the_public_api_does():
     """Simulator._bind reads and drives the robot through pymunk's C bindings (it is faster):
     a run through pymunk's public API must be the same, bit for bit."""
     fast, public = Simulator(seed=5), Simulator(seed=5)
-    public._bind_public()
+    public._bind_public()  # noqa: SLF001 -- the public-API path is what the C path is held to
     rng = np.random.default_rng(0)
     touched = 0
     for r, l in rng.uniform(-300, 300, (20, 2)):  # noqa: E741 -- through the pen, into objects and walls
@@ -140,7 +140,7 @@ def test_the_c_bindings_do_what_the_public_api_does():
         x, y = rng.uniform(0.1, 4.9, 2)
         a = rng.uniform(-math.pi, math.pi)
         start, end = (x, y), (x + 4 * math.cos(a), y + 4 * math.sin(a))
-        assert fast._ray(start, end) == public._ray(start, end)
+        assert fast._ray(start, end) == public._ray(start, end)  # noqa: SLF001 -- both paths' ray, compared
 
 
 def test_drive_wanders_around_the_command():
@@ -202,7 +202,7 @@ def test_every_sonar_fire_has_its_own_noise():
     noise), in particular not fire i + 1024, as when 1024 values served 2048 fires."""
     sim = empty_pen_sim()
     rmax = sim.robot.sonar_max_range
-    sim._ray = lambda start, end: 0.5  # every ray hits at half range: the readings are noise
+    sim._ray = lambda start, end: 0.5  # noqa: SLF001 -- every ray hits at half range: the readings are noise
     fired = []
     for _ in range(2500):
         first = sim.state().next_sonar
