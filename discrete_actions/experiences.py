@@ -17,10 +17,12 @@ reads schema-1 files too (they lack the truth fields, which load as None: unknow
 
 from __future__ import annotations
 
+import errno
 import json
 import math
 import os
 import zipfile
+import zlib
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -30,7 +32,7 @@ import numpy as np
 from . import __version__
 from .checks import DiscreteActionsError, check_choice, check_float, check_int
 from .controllers import CONTROLLERS, Controller, Null, OpenSpace, Wheels
-from .files import atomic_write, package_dir
+from .files import atomic_write, check_out_file, fault, package_dir
 from .naming import STILL_SPEED
 from .robot import CHANNEL_UNITS, CHANNELS, DT, MAX_WHEEL_SPEED, RobotSpec, Simulator
 from .world import PenSpec
@@ -376,14 +378,32 @@ def _pymunk_version() -> str:
 
 
 # -- file format -----------------------------------------------------------------------------
+# What ``load`` reads at most: the arrays' total size as the .npy headers declare it (the
+# shipped set is 16 MB). Above LIGHT_BYTES the declared size may be at most MAX_EXPANSION times
+# the file's size on disk (the shipped set expands 1.6 times): a small file that declares a
+# huge size (a zip bomb) is refused before anything is allocated.
+MAX_DATA_BYTES = 2**30  # 1 GiB
+LIGHT_BYTES = 64 * 2**20  # 64 MiB
+MAX_EXPANSION = 20
+MAX_SEED = 2**63 - 1  # the file stores the seed as int64
+NOT_CODE = "experience sets are zip archives of plain arrays and never contain code"
+
+# Per key: the kind of dtype ("text": unicode strings; "real": float or integer; "int"; "bool")
+# and the number of dimensions. Checked from each array's .npy header, before it is read.
+_FORMAT = {
+    "schema": ("text", 0), "channels": ("text", 1), "dt": ("real", 0), "controller": ("text", 1),
+    "params": ("real", 2), "offsets": ("int", 1), "samples": ("real", 2), "sonar": ("real", 2),
+    "pose": ("real", 2), "seed": ("int", 0), "meta": ("text", 0), "contact": ("bool", 1),
+    "command": ("real", 2), "start_pose": ("real", 2), "start_sonar": ("real", 2), "pen_seed": ("int", 1),
+}  # fmt: skip
+_KINDS = {"text": "U", "real": "fiu", "int": "iu", "bool": "b"}
+_KIND_NAMES = {"text": "text (a unicode string array)", "real": "real numbers", "int": "integers", "bool": "bool"}
+
+
 def check_out_path(path: str | os.PathLike, name: str = "out") -> Path:
-    """``path`` as a Path if an experience set can be written there (.npz, existing directory)."""
-    path = Path(path)
-    if path.suffix != ".npz":
-        raise DiscreteActionsError(f"{name} must end in .npz, got {str(path)!r}")
-    if not path.parent.is_dir():
-        raise DiscreteActionsError(f"{name}: directory {str(path.parent)!r} does not exist")
-    return path
+    """``path`` as a Path if an experience set can be written there: a name ending in .npz, not
+    a folder, in an existing folder the process can write in (``files.check_out_file``)."""
+    return check_out_file(path, name, ".npz")
 
 
 def save(es: ExperienceSet, path: str | os.PathLike) -> Path:
@@ -404,6 +424,10 @@ def save(es: ExperienceSet, path: str | os.PathLike) -> Path:
             f"cannot save an experience set with {', '.join(have)} but without {', '.join(lack)}: "
             f"schema {SCHEMA!r} records all of {', '.join(TRUTH_KEYS)} (give them all, or none for {SCHEMA_V1!r})"
         )
+    try:
+        meta = json.dumps(es.meta, sort_keys=True, allow_nan=False)
+    except (TypeError, ValueError) as e:
+        raise DiscreteActionsError(f"cannot save an experience set whose meta is not plain JSON ({e})") from None
     arrays = {
         "schema": np.array(schema),
         "channels": np.array(es.channels),
@@ -415,7 +439,7 @@ def save(es: ExperienceSet, path: str | os.PathLike) -> Path:
         "sonar": es.sonar.astype(np.float32),
         "pose": es.pose.astype(np.float32),
         "seed": np.array(es.seed, dtype=np.int64),
-        "meta": np.array(json.dumps(es.meta, sort_keys=True)),
+        "meta": np.array(meta),
     }
     if schema == SCHEMA:
         assert es.contact is not None and es.command is not None and es.pen_seed is not None  # schema 2: all known
@@ -430,7 +454,110 @@ def save(es: ExperienceSet, path: str | os.PathLike) -> Path:
         }
     with atomic_write(path) as f:
         np.savez_compressed(f, **arrays)
+        fault("save")  # test hook: the whole archive is in the temporary file, not yet renamed
     return path
+
+
+def _what_it_is(head: bytes) -> str | None:
+    """What a file that is not a zip archive is, from its first bytes (None: a zip archive)."""
+    if head.startswith((b"PK\x03\x04", b"PK\x05\x06")):
+        return None
+    if not head:
+        return "is empty"
+    if head.startswith(b"\x93NUMPY"):
+        return "is a single .npy array, not an .npz archive"
+    if head[:1] == b"\x80" and head[1:2] in (b"\x02", b"\x03", b"\x04", b"\x05"):
+        return f"is a Python pickle, not an .npz archive; it was not opened: {NOT_CODE}"
+    try:
+        text = head.decode("utf-8")
+    except UnicodeDecodeError:
+        text = head[:-3].decode("utf-8", errors="replace") if len(head) > 3 else "\ufffd"
+    if "\ufffd" not in text and all(c.isprintable() or c in "\t\n\r" for c in text):
+        return f"is a text file, not an .npz archive ({NOT_CODE})"
+    return f"is not an .npz archive (it does not start like a zip archive; {NOT_CODE})"
+
+
+def _member_header(zf: zipfile.ZipFile, key: str, where: str) -> tuple[zipfile.ZipInfo, tuple, np.dtype]:
+    """A member's .npy header, checked against the key's format and the member's real size."""
+    info = zf.getinfo(f"{key}.npy")
+    if info.flag_bits & 0x1:
+        raise DiscreteActionsError(f"{where}: {key} is encrypted; {NOT_CODE} and are never encrypted")
+    if info.compress_type not in (zipfile.ZIP_STORED, zipfile.ZIP_DEFLATED):
+        raise DiscreteActionsError(
+            f"{where}: {key} uses zip compression method {info.compress_type}; data files use deflate or none"
+        )
+    with zf.open(info) as fp:
+        version = np.lib.format.read_magic(fp)
+        if version == (1, 0):
+            shape, fortran, dtype = np.lib.format.read_array_header_1_0(fp)
+        elif version == (2, 0):
+            shape, fortran, dtype = np.lib.format.read_array_header_2_0(fp)
+        else:
+            raise DiscreteActionsError(f"{where}: {key} is a .npy array of version {version}; data files use 1.0, 2.0")
+        start = fp.tell()
+    kind, ndim = _FORMAT[key]
+    if dtype.hasobject:
+        raise DiscreteActionsError(f"{where}: {key} holds Python objects, so it was not read: {NOT_CODE}")
+    if dtype.kind not in _KINDS[kind] or dtype.fields is not None or dtype.subdtype is not None:
+        raise DiscreteActionsError(f"{where}: {key} must be {_KIND_NAMES[kind]}, got dtype {dtype.str}")
+    if len(shape) != ndim or not all(type(s) is int and s >= 0 for s in shape):
+        raise DiscreteActionsError(f"{where}: {key} must be a {ndim}-d array, got shape {shape}")
+    declared = math.prod(shape) * dtype.itemsize
+    if declared != info.file_size - start:
+        raise DiscreteActionsError(
+            f"{where} is corrupt: {key} declares shape {shape} ({declared} bytes) but holds {info.file_size - start}"
+        )
+    return info, shape, dtype
+
+
+def _read_arrays(path: Path, where: str) -> tuple[str, dict[str, np.ndarray]]:
+    """The schema and the arrays of its keys, each checked from its header before it is read."""
+    with zipfile.ZipFile(path) as zf:
+        members = set(zf.namelist())
+        if "schema.npy" in members:
+            _member_header(zf, "schema", where)
+            with zf.open("schema.npy") as fp:
+                schema = str(np.lib.format.read_array(fp, allow_pickle=False))
+        else:
+            schema = SCHEMA
+        if schema not in SCHEMAS:
+            raise DiscreteActionsError(
+                f"{where} has schema {schema[:80]!r}; this version of discrete-actions reads "
+                f"{' and '.join(repr(v) for v in SCHEMAS)} (a newer version may read it)"
+            )
+        keys = KEYS if schema == SCHEMA else KEYS_V1
+        missing = [k for k in keys if f"{k}.npy" not in members]
+        if missing:
+            raise DiscreteActionsError(f"{where} lacks the keys {', '.join(missing)}")
+        infos = {k: _member_header(zf, k, where)[0] for k in keys}
+        total = sum(i.file_size for i in infos.values())
+        on_disk = path.stat().st_size
+        if total > MAX_DATA_BYTES or (total > LIGHT_BYTES and total > MAX_EXPANSION * on_disk):
+            raise DiscreteActionsError(
+                f"{where} declares {total / 2**20:.0f} MiB of arrays in a {on_disk / 2**20:.1f} MiB file; "
+                f"load reads at most {MAX_DATA_BYTES // 2**20} MiB, and above {LIGHT_BYTES // 2**20} MiB "
+                f"at most {MAX_EXPANSION} times the file's size (data/README.md)"
+            )
+        arrays = {}
+        for k in keys:
+            with zf.open(infos[k]) as fp:
+                arrays[k] = np.lib.format.read_array(fp, allow_pickle=False)
+    return schema, arrays
+
+
+def _short(text: str) -> str:
+    """A path short enough for one line."""
+    return text if len(text) <= 160 else f"{text[:100]}...{text[-40:]}"
+
+
+def _open_error(where: str, e: OSError) -> DiscreteActionsError:
+    if isinstance(e, PermissionError):
+        return DiscreteActionsError(f"{where} cannot be read: permission denied")
+    if e.errno == errno.ENAMETOOLONG:
+        return DiscreteActionsError(f"{where} cannot be read: the name is too long")
+    if isinstance(e, (FileNotFoundError, NotADirectoryError)):
+        return DiscreteActionsError(f"{where} does not exist")
+    return DiscreteActionsError(f"{where} cannot be read ({e.strerror or type(e).__name__})")
 
 
 def load(path: str | os.PathLike) -> ExperienceSet:
@@ -438,79 +565,102 @@ def load(path: str | os.PathLike) -> ExperienceSet:
 
     Schema 2 and schema 1 files are read; a schema-1 set has its truth fields (``contact``,
     ``command``, ``start_pose``, ``start_sonar``, ``pen_seed``) None: unknown, not absent.
+    Nothing in the file is ever run (no pickles), and each array's declared dtype, shape and size
+    are checked against the format and the file's real size before it is read, up to
+    ``MAX_DATA_BYTES`` (data/README.md, "What load accepts").
     """
-    path = Path(path)
-    where = f"data file {str(path)!r}"
-    if not path.exists():
-        raise DiscreteActionsError(f"{where} does not exist")
-    if not path.is_file():
-        raise DiscreteActionsError(f"{where} is not a file")
+    raw = os.fspath(path)
+    if not isinstance(raw, str):
+        raw = os.fsdecode(raw)
+    if raw == "":
+        raise DiscreteActionsError("data file path is empty: give the path of an .npz experience set")
+    path = Path(raw)
+    where = f"data file {_short(raw)!r}"
     try:
-        z = np.load(path, allow_pickle=False)
-        if not isinstance(z, np.lib.npyio.NpzFile):
-            raise DiscreteActionsError(f"{where} is not an .npz archive (a single .npy array?)")
-        with z:
-            schema = str(z["schema"]) if "schema" in z.files else SCHEMA
-            if schema not in SCHEMAS:
-                raise DiscreteActionsError(
-                    f"{where} has schema {schema!r}; this version of discrete-actions reads "
-                    f"{' and '.join(repr(v) for v in SCHEMAS)} (a newer version may read it)"
-                )
-            keys = KEYS if schema == SCHEMA else KEYS_V1
-            missing = [k for k in keys if k not in z.files]
-            if missing:
-                raise DiscreteActionsError(f"{where} lacks the keys {', '.join(missing)}")
-            d = {k: z[k] for k in keys}
-    except DiscreteActionsError:
-        raise
-    except (zipfile.BadZipFile, EOFError, OSError, ValueError, KeyError) as e:
-        raise DiscreteActionsError(f"{where} is not a readable .npz archive (truncated or corrupt: {e})") from None
+        if "\0" in raw:
+            raise DiscreteActionsError(f"{where} is not a valid path (it holds a NUL character)")
+        if os.path.isdir(path):
+            raise DiscreteActionsError(f"{where} is a folder, not a file")
+        with open(path, "rb") as f:
+            head = f.read(64)
+        what = _what_it_is(head)
+        if what is not None:
+            raise DiscreteActionsError(f"{where} {what}")
+        schema, d = _read_arrays(path, where)
+    except OSError as e:
+        raise _open_error(where, e) from None
+    except (zipfile.BadZipFile, zlib.error, EOFError, KeyError, ValueError, SyntaxError, RecursionError) as e:
+        if isinstance(e, DiscreteActionsError):
+            raise
+        why = str(e).splitlines()[0][:120] if str(e) else type(e).__name__
+        raise DiscreteActionsError(f"{where} is not a readable .npz archive (truncated or corrupt: {why})") from None
+    return _from_arrays(d, schema, where)
+
+
+def _from_arrays(d: dict[str, np.ndarray], schema: str, where: str) -> ExperienceSet:
+    """The set of the arrays read (dtype kinds and dimensions already checked)."""
     try:
         meta = json.loads(str(d["meta"]))
-    except json.JSONDecodeError:
-        raise DiscreteActionsError(f"{where} has a meta entry that is not JSON") from None
+    except ValueError as e:
+        raise DiscreteActionsError(f"{where} has a meta entry that is not JSON ({str(e)[:80]})") from None
+    except RecursionError:
+        raise DiscreteActionsError(f"{where} has a meta entry that is not JSON (nested too deeply)") from None
+    seed = int(d["seed"])
     truth: dict[str, np.ndarray] = {}
     if schema == SCHEMA:
-        if d["contact"].dtype != bool:
-            raise DiscreteActionsError(f"{where} is inconsistent: contact must be bool, got {d['contact'].dtype}")
-        if not np.issubdtype(d["pen_seed"].dtype, np.integer):
-            raise DiscreteActionsError(f"{where} is inconsistent: pen_seed must be integers, got {d['pen_seed'].dtype}")
         truth = {
             "contact": d["contact"],
             "command": d["command"].astype(np.float64),
             "start_pose": d["start_pose"].astype(np.float64),
             "start_sonar": d["start_sonar"].astype(np.float64),
-            "pen_seed": d["pen_seed"].astype(np.int64),
+            "pen_seed": _int64(d["pen_seed"]),
         }
     try:
-        return ExperienceSet(
-            controller=d["controller"].astype(str),
-            params=d["params"].astype(np.float64),
-            offsets=d["offsets"].astype(np.int64),
-            samples=d["samples"].astype(np.float64),
-            sonar=d["sonar"].astype(np.float64),
-            pose=d["pose"].astype(np.float64),
-            seed=int(d["seed"]),
-            dt=float(d["dt"]),
-            channels=tuple(str(c) for c in d["channels"]),
-            meta=meta,
-            **truth,
-        )
+        with np.errstate(over="ignore", invalid="ignore"):  # out-of-range values become inf: refused below
+            return ExperienceSet(
+                controller=d["controller"],
+                params=d["params"].astype(np.float64),
+                offsets=_int64(d["offsets"]),
+                samples=d["samples"].astype(np.float64),
+                sonar=d["sonar"].astype(np.float64),
+                pose=d["pose"].astype(np.float64),
+                seed=seed,
+                dt=float(d["dt"]),
+                channels=tuple(str(c) for c in d["channels"]),
+                meta=meta,
+                **truth,
+            )
     except DiscreteActionsError as e:
-        raise DiscreteActionsError(f"{where} is inconsistent: {e}") from None
+        raise DiscreteActionsError(f"{where} is inconsistent: {str(e).removeprefix('ExperienceSet: ')}") from None
+
+
+def _int64(a: np.ndarray) -> np.ndarray:
+    """``a`` as int64 where it fits (uint64 above 2**63 - 1 stays, for the checks to refuse)."""
+    return a.astype(np.int64) if a.size == 0 or int(a.max()) <= MAX_SEED else a
+
+
+def _real(a: object) -> bool:
+    return isinstance(a, np.ndarray) and a.dtype.kind in "fiu"
+
+
+def _is_number(x: object) -> bool:
+    return isinstance(x, (int, float, np.integer, np.floating)) and not isinstance(x, (bool, np.bool_))
 
 
 def _validate(es: ExperienceSet, where: str) -> None:
-    n = es.controller.shape[0] if es.controller.ndim == 1 else -1
-    if n < 1:
+    ctrl = es.controller
+    if not isinstance(ctrl, np.ndarray) or ctrl.dtype.kind != "U" or ctrl.ndim != 1 or len(ctrl) < 1:
         raise DiscreteActionsError(f"{where}: controller must be a non-empty 1-d array of names")
-    unknown = sorted(set(es.controller.tolist()) - set(CONTROLLERS))
+    n = ctrl.shape[0]
+    unknown = sorted(set(ctrl.tolist()) - set(CONTROLLERS))
     if unknown:
         raise DiscreteActionsError(f"{where}: unknown controller {unknown[0]!r} (valid: {', '.join(CONTROLLERS)})")
-    if es.params.shape != (n, 2):
-        raise DiscreteActionsError(f"{where}: params must have shape ({n}, 2), got {es.params.shape}")
+    if not _real(es.params) or es.params.shape != (n, 2):
+        raise DiscreteActionsError(f"{where}: params must be real numbers of shape ({n}, 2), got {_desc(es.params)}")
     off = es.offsets
-    if off.shape != (n + 1,) or off[0] != 0 or np.any(np.diff(off) < 1):
+    if not isinstance(off, np.ndarray) or off.dtype.kind not in "iu":
+        raise DiscreteActionsError(f"{where}: offsets must be integers, got {_desc(off)}")
+    if off.shape != (n + 1,) or off[0] != 0 or int(off.max()) > MAX_SEED or np.any(np.diff(off.astype(np.int64)) < 1):
         raise DiscreteActionsError(f"{where}: offsets must be {n + 1} increasing integers from 0")
     total = int(off[-1])
     for name, arr, width in (
@@ -518,42 +668,138 @@ def _validate(es: ExperienceSet, where: str) -> None:
         ("sonar", es.sonar, None),
         ("pose", es.pose, 3),
     ):
-        if arr.ndim != 2 or arr.shape[0] != total or (width is not None and arr.shape[1] != width):
+        if not _real(arr):
+            raise DiscreteActionsError(f"{where}: {name} must be real numbers, got {_desc(arr)}")
+        if arr.ndim != 2 or arr.shape[0] != total or (width is not None and arr.shape[1] != width) or arr.shape[1] < 1:
             raise DiscreteActionsError(f"{where}: {name} must have {total} rows, got shape {arr.shape}")
-    if tuple(es.channels) != CHANNELS:
-        raise DiscreteActionsError(f"{where}: channels must be {CHANNELS}, got {tuple(es.channels)}")
-    if not math.isclose(es.dt, DT):
-        raise DiscreteActionsError(f"{where}: dt must be {DT}, got {es.dt}")
-    wheels = es.controller == "wheels"
-    if np.any(~np.isfinite(es.params[wheels])):
-        raise DiscreteActionsError(f"{where}: wheels experiences need finite params")
-    if not np.all(np.isfinite(es.samples)):
-        raise DiscreteActionsError(f"{where}: samples contain NaN or infinity")
+        if not np.all(np.isfinite(arr)):
+            raise DiscreteActionsError(f"{where}: {name} holds NaN or infinity")
+    if not isinstance(es.channels, tuple) or es.channels != CHANNELS:
+        raise DiscreteActionsError(f"{where}: channels must be {CHANNELS}, got {es.channels!r}")
+    if not _is_number(es.dt) or not math.isclose(es.dt, DT):
+        raise DiscreteActionsError(f"{where}: dt must be {DT}, got {es.dt!r}")
+    if not isinstance(es.seed, (int, np.integer)) or isinstance(es.seed, bool) or not 0 <= es.seed <= MAX_SEED:
+        raise DiscreteActionsError(f"{where}: seed must be an integer in [0, 2**63 - 1], got {es.seed!r}")
+    wheels = ctrl == "wheels"
+    p = es.params[wheels]
+    if np.any(~np.isfinite(p)) or np.any(np.abs(p) > MAX_WHEEL_SPEED):
+        raise DiscreteActionsError(
+            f"{where}: wheels experiences need finite params in [-400, 400] mm/s, got {_worst(p, MAX_WHEEL_SPEED)}"
+        )
+    if not np.all(np.isnan(es.params[~wheels])):
+        i = int(np.flatnonzero(~wheels & ~np.all(np.isnan(es.params), axis=1))[0])
+        raise DiscreteActionsError(
+            f"{where}: params of a {ctrl[i]} run must be NaN (only wheels runs have parameters), "
+            f"got {es.params[i].tolist()} for run {i}"
+        )
+    _validate_meta(es, where, n)
     _validate_truth(es, where, n, total)
+
+
+def _desc(a: object) -> str:
+    if isinstance(a, np.ndarray):
+        return f"shape {a.shape}, dtype {a.dtype}"
+    return type(a).__name__
+
+
+def _worst(p: np.ndarray, limit: float) -> str:
+    bad = p[~np.isfinite(p) | (np.abs(p) > limit)]
+    return repr(float(bad[0])) if bad.size else "?"
+
+
+def _validate_meta(es: ExperienceSet, where: str, n: int) -> None:
+    """The meta entries the package reads, each where it is given; other entries are free."""
+    meta = es.meta
+    if not isinstance(meta, dict):
+        raise DiscreteActionsError(f"{where}: meta must be a dict (a JSON object), got {type(meta).__name__}")
+
+    def pair(key: str, lo: float, hi: float) -> tuple[float, float] | None:
+        v = meta.get(key)
+        if v is None:
+            return None
+        ok = isinstance(v, (list, tuple)) and len(v) == 2 and all(_is_number(x) and math.isfinite(x) for x in v)
+        if not ok or not lo <= v[0] <= v[1] <= hi:
+            raise DiscreteActionsError(
+                f"{where}: meta {key} must be [low, high] with {lo:g} <= low <= high <= {hi:g}, got {v!r}"
+            )
+        return float(v[0]), float(v[1])
+
+    pr = pair("param_range", -MAX_WHEEL_SPEED, MAX_WHEEL_SPEED)
+    if pr is not None:
+        p = es.params[es.controller == "wheels"]
+        outside = (p < pr[0]) | (p > pr[1])
+        if np.any(outside):
+            raise DiscreteActionsError(
+                f"{where}: meta param_range {list(pr)} contradicts the data: a wheels parameter is "
+                f"{float(p[outside][0])!r} mm/s"
+            )
+    dr = pair("duration_range", DT, MAX_RECORD_DURATION)
+    if dr is not None:
+        d = np.diff(es.offsets) * DT
+        if np.any(d < dr[0] - DT) or np.any(d > dr[1] + DT):
+            raise DiscreteActionsError(
+                f"{where}: meta duration_range {list(dr)} contradicts the data: runs last "
+                f"{float(d.min()):g} to {float(d.max()):g} s"
+            )
+    iv = meta.get("interventions")
+    if iv is not None and not (
+        isinstance(iv, list) and all(isinstance(i, int) and not isinstance(i, bool) and 0 <= i < n for i in iv)
+    ):
+        raise DiscreteActionsError(f"{where}: meta interventions must be a list of run indices in [0, {n - 1}]")
+    sh = meta.get("sonar_headings_deg")
+    width = es.sonar.shape[1]
+    if sh is not None and not (
+        isinstance(sh, list) and len(sh) == width and all(_is_number(x) and math.isfinite(x) for x in sh)
+    ):
+        raise DiscreteActionsError(f"{where}: meta sonar_headings_deg must be {width} numbers (one per sonar)")
+    pen = meta.get("pen")
+    if pen is not None:
+        size = pen.get("size") if isinstance(pen, dict) else None
+        if not isinstance(pen, dict) or (size is not None and not (_is_number(size) and 0 < size < 1e3)):
+            raise DiscreteActionsError(f"{where}: meta pen must be an object whose size is in (0, 1000) m, got {pen!r}")
+    for key, kind, what in (
+        ("units", dict, "an object"),
+        ("params_columns", list, "a list"),
+        ("convention", str, "a string"),
+        ("package_version", str, "a string"),
+        ("pymunk_version", str, "a string"),
+    ):
+        if key in meta and not isinstance(meta[key], kind):
+            raise DiscreteActionsError(f"{where}: meta {key} must be {what}, got {type(meta[key]).__name__}")
 
 
 def _validate_truth(es: ExperienceSet, where: str, n: int, total: int) -> None:
     """The schema-2 fields, each where it is known."""
-    if es.contact is not None and (es.contact.shape != (total,) or es.contact.dtype != bool):
-        raise DiscreteActionsError(
-            f"{where}: contact must be a ({total},) bool array, got shape {es.contact.shape}, dtype {es.contact.dtype}"
-        )
+    if es.contact is not None and (
+        not isinstance(es.contact, np.ndarray) or es.contact.shape != (total,) or es.contact.dtype != bool
+    ):
+        raise DiscreteActionsError(f"{where}: contact must be a ({total},) bool array, got {_desc(es.contact)}")
     if es.command is not None:
-        if es.command.shape != (total, 2):
-            raise DiscreteActionsError(f"{where}: command must have shape ({total}, 2), got {es.command.shape}")
+        if not _real(es.command) or es.command.shape != (total, 2):
+            raise DiscreteActionsError(f"{where}: command must have shape ({total}, 2), got {_desc(es.command)}")
         if not np.all(np.abs(es.command) <= MAX_WHEEL_SPEED):
             raise DiscreteActionsError(f"{where}: command must be finite wheel speeds in [-400, 400] mm/s")
-    if es.start_pose is not None and (es.start_pose.shape != (n, 3) or not np.all(np.isfinite(es.start_pose))):
-        raise DiscreteActionsError(
-            f"{where}: start_pose must be ({n}, 3) finite poses, got shape {es.start_pose.shape}"
-        )
+    if es.start_pose is not None and (
+        not _real(es.start_pose) or es.start_pose.shape != (n, 3) or not np.all(np.isfinite(es.start_pose))
+    ):
+        raise DiscreteActionsError(f"{where}: start_pose must be ({n}, 3) finite poses, got {_desc(es.start_pose)}")
     width = es.sonar.shape[1]
-    if es.start_sonar is not None and es.start_sonar.shape != (n, width):
-        raise DiscreteActionsError(f"{where}: start_sonar must have shape ({n}, {width}), got {es.start_sonar.shape}")
+    if es.start_sonar is not None and (
+        not _real(es.start_sonar) or es.start_sonar.shape != (n, width) or not np.all(np.isfinite(es.start_sonar))
+    ):
+        raise DiscreteActionsError(
+            f"{where}: start_sonar must be ({n}, {width}) finite ranges, got {_desc(es.start_sonar)}"
+        )
     if es.pen_seed is not None:
         seeds = es.pen_seed
-        if seeds.shape != (n,) or not np.issubdtype(seeds.dtype, np.integer) or np.any(seeds < 0):
-            raise DiscreteActionsError(f"{where}: pen_seed must be {n} integers >= 0, got shape {seeds.shape}")
+        if (
+            not isinstance(seeds, np.ndarray)
+            or seeds.shape != (n,)
+            or seeds.dtype.kind not in "iu"
+            or np.any(seeds < 0)
+            or np.any(seeds > MAX_SEED)
+        ):
+            raise DiscreteActionsError(f"{where}: pen_seed must be {n} integers in [0, 2**63 - 1], got {_desc(seeds)}")
 
 
 SHIPPED_ENV = "DISCRETE_ACTIONS_DATA"
