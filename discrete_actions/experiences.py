@@ -21,6 +21,7 @@ import errno
 import json
 import math
 import os
+import tokenize
 import zipfile
 import zlib
 from collections.abc import Sequence
@@ -488,12 +489,15 @@ def _member_header(zf: zipfile.ZipFile, key: str, where: str) -> tuple[zipfile.Z
         )
     with zf.open(info) as fp:
         version = np.lib.format.read_magic(fp)
-        if version == (1, 0):
-            shape, fortran, dtype = np.lib.format.read_array_header_1_0(fp)
-        elif version == (2, 0):
-            shape, fortran, dtype = np.lib.format.read_array_header_2_0(fp)
-        else:
+        if version not in ((1, 0), (2, 0)):
             raise DiscreteActionsError(f"{where}: {key} is a .npy array of version {version}; data files use 1.0, 2.0")
+        read_header = np.lib.format.read_array_header_1_0 if version == (1, 0) else np.lib.format.read_array_header_2_0
+        try:
+            shape, _, dtype = read_header(fp)
+        except (ValueError, TypeError, SyntaxError, tokenize.TokenError, RecursionError) as e:
+            # numpy parses the header as a Python literal (and old headers with tokenize)
+            why = str(e).splitlines()[0][:80] if str(e) else type(e).__name__
+            raise DiscreteActionsError(f"{where} is corrupt: the .npy header of {key} is not valid ({why})") from None
         start = fp.tell()
     kind, ndim = _FORMAT[key]
     if dtype.hasobject:
@@ -515,6 +519,8 @@ def _read_arrays(path: Path, where: str) -> tuple[str, dict[str, np.ndarray]]:
     with zipfile.ZipFile(path) as zf:
         members = set(zf.namelist())
         if "schema.npy" in members:
+            if zf.getinfo("schema.npy").file_size > 4096:
+                raise DiscreteActionsError(f"{where} is corrupt: its schema entry is over 4 kB")
             _member_header(zf, "schema", where)
             with zf.open("schema.npy") as fp:
                 schema = str(np.lib.format.read_array(fp, allow_pickle=False))
@@ -529,8 +535,8 @@ def _read_arrays(path: Path, where: str) -> tuple[str, dict[str, np.ndarray]]:
         missing = [k for k in keys if f"{k}.npy" not in members]
         if missing:
             raise DiscreteActionsError(f"{where} lacks the keys {', '.join(missing)}")
-        infos = {k: _member_header(zf, k, where)[0] for k in keys}
-        total = sum(i.file_size for i in infos.values())
+        # The sizes first (from the zip's directory), then each header: nothing big is read yet.
+        total = sum(zf.getinfo(f"{k}.npy").file_size for k in keys)
         on_disk = path.stat().st_size
         if total > MAX_DATA_BYTES or (total > LIGHT_BYTES and total > MAX_EXPANSION * on_disk):
             raise DiscreteActionsError(
@@ -538,6 +544,7 @@ def _read_arrays(path: Path, where: str) -> tuple[str, dict[str, np.ndarray]]:
                 f"load reads at most {MAX_DATA_BYTES // 2**20} MiB, and above {LIGHT_BYTES // 2**20} MiB "
                 f"at most {MAX_EXPANSION} times the file's size (data/README.md)"
             )
+        infos = {k: _member_header(zf, k, where)[0] for k in keys}
         arrays = {}
         for k in keys:
             with zf.open(infos[k]) as fp:
