@@ -407,7 +407,7 @@ def write_set(
                 f.flush()
                 os.fsync(f.fileno())
             digests[name] = _sha256(tmp)
-            fault("set:staged")
+            fault("set-staged")
         doc = {"schema": SET_SCHEMA, "set": secrets.token_hex(8), "files": digests} | dict(info or {})
         with _lock(folder, manifest_name):
             old = read_manifest(folder, manifest_name)
@@ -416,7 +416,7 @@ def write_set(
             for i, name in enumerate(names):
                 os.replace(staged.pop(name), folder / name)
                 if i == 0:
-                    fault("set:replacing")
+                    fault("set-replacing")
             for name in (old or {}).get("files", {}):
                 if name not in digests:
                     with contextlib.suppress(FileNotFoundError):
