@@ -2,7 +2,9 @@
 
 ``python -m discrete_actions course DIR`` copies the notebooks (the teacher's edition, with
 solutions and the teacher's guide) to DIR; ``--student`` writes them without the cells tagged
-``solution``. The notebooks need nothing else beside them: they load the shipped experience
+``solution``. Every target is checked before anything is written, and ``--force`` replaces
+only the files the package wrote there (listed in DIR's ``.discrete-actions-course.json``).
+The notebooks need nothing else beside them: they load the shipped experience
 set through the installed package (``experiences.load_shipped``), and a panel's saved
 settings go to ``settings.json`` in DIR.
 """
@@ -15,7 +17,7 @@ from pathlib import Path
 import nbformat
 
 from .checks import DiscreteActionsError
-from .files import package_dir, write_text
+from .files import check_out_dir, package_dir, read_manifest, write_set
 
 SOLUTION_TAG = "solution"
 
@@ -44,30 +46,55 @@ def student_edition(nb: nbformat.NotebookNode) -> nbformat.NotebookNode:
     return nb
 
 
-def copy_course(dest: str | os.PathLike, student: bool = False, force: bool = False) -> list[Path]:
-    """Copy the notebooks to ``dest`` (created if needed); returns the files written.
+MANIFEST = ".discrete-actions-course.json"  # the files the package wrote in DIR (files.write_set)
+GUIDE = "TEACHERS_GUIDE.md"
 
-    Existing notebooks in ``dest`` are kept unless ``force``: a student's work is never
-    overwritten by accident.
+
+def _names(names: list[str]) -> str:
+    return ", ".join(names[:3]) + (f" and {len(names) - 3} more" if len(names) > 3 else "")
+
+
+def copy_course(dest: str | os.PathLike, student: bool = False, force: bool = False) -> list[Path]:
+    """Copy the notebooks (and, for the teacher's edition, the teacher's guide) to ``dest``
+    (created if needed); returns the files written.
+
+    Every target is checked before anything is written. Without ``force`` a file already there
+    is an error (a student's work is never overwritten by accident), and so is a file the
+    package wrote before that the new edition lacks (the teacher's guide under ``--student``).
+    With ``force`` the package replaces only files it wrote, as its manifest in ``dest``
+    (``.discrete-actions-course.json``) lists them, and removes those the new edition lacks (so
+    ``--student --force`` over a teacher's copy leaves no guide and no solutions); a file it did
+    not write is never replaced. A folder where a file must go is an error either way. The set
+    is written by ``files.write_set``: all new files first, the manifest last.
     """
-    dest = Path(dest)
-    if dest.exists() and not dest.is_dir():
-        raise DiscreteActionsError(f"DIR {str(dest)!r} exists and is not a folder")
-    sources = notebooks()
-    clash = [p.name for p in sources if (dest / p.name).exists()]
-    if clash and not force:
-        raise DiscreteActionsError(
-            f"DIR {str(dest)!r} already holds {', '.join(clash[:3])}{' ...' if len(clash) > 3 else ''}; "
-            "pass --force to overwrite them"
-        )
-    dest.mkdir(parents=True, exist_ok=True)
-    written = []
-    for src in sources:
+    dest = check_out_dir(dest, "DIR")
+    edition = "student" if student else "teacher"
+    contents: dict[str, bytes] = {}
+    for src in notebooks():
         nb = nbformat.read(src, as_version=4)
         if student:
             nb = student_edition(nb)
-        written.append(write_text(dest / src.name, nbformat.writes(nb) + "\n"))
+        contents[src.name] = (nbformat.writes(nb) + "\n").encode("utf-8")
     guide = package_dir("notebooks") / "README.md"
     if not student and guide.exists():
-        written.append(write_text(dest / "TEACHERS_GUIDE.md", guide.read_text(encoding="utf-8")))
-    return written
+        contents[GUIDE] = guide.read_bytes()
+    where = f"DIR {str(dest)!r}"
+    folders = [n for n in [*contents, MANIFEST] if (dest / n).is_dir()]
+    if folders:
+        raise DiscreteActionsError(f"{where} holds a folder named {_names(folders)} where a file must go; move it away")
+    ours = set((read_manifest(dest, MANIFEST) or {}).get("files", {}))
+    present = [n for n in contents if os.path.lexists(dest / n)]
+    stale = sorted(n for n in ours - set(contents) if os.path.lexists(dest / n))
+    if not force and (present or stale):
+        extra = f" ({_names(stale)} from an earlier copy would be removed)" if stale else ""
+        raise DiscreteActionsError(
+            f"{where} already holds {_names(present + stale)}{extra}; pass --force to replace them"
+        )
+    foreign = [n for n in present if n not in ours]
+    if foreign:
+        raise DiscreteActionsError(
+            f"{where} holds {_names(foreign)}, which discrete-actions did not write (its manifest {MANIFEST} "
+            "does not list them); --force replaces only the package's own files: move them away first"
+        )
+    written = write_set(dest, contents, manifest_name=MANIFEST, info={"edition": edition})
+    return [p for p in written if p.name != MANIFEST]
