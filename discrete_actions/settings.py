@@ -3,8 +3,14 @@
 The settings are the fields of ``pipeline.Config`` as a small JSON file (schema
 ``discrete-actions/settings/1``). The widget panels save to and load from
 ``settings.json`` beside the notebooks by default; any path works. The file is written
-atomically, and a file that is not a settings file, or holds an invalid value, gives a clear
-error that names the field.
+atomically. A file that is not a settings file, or holds a bad value, gives a clear error that
+names the key, the value and what is allowed: each value must have its field's JSON type (a
+number for ``alpha``, never the string ``"0.01"``) before ``Config`` checks its range.
+
+``load`` raises ``DiscreteActionsError`` on every bad file (including JSON nested too deeply to
+parse, a file over ``MAX_BYTES``, unknown keys); ``load_or_default`` never raises for a bad
+file: it returns the default with a sentence saying why the file was not used, which a panel
+shows as a warning.
 """
 
 from __future__ import annotations
@@ -21,12 +27,62 @@ from .files import write_text
 SCHEMA = "discrete-actions/settings/1"
 DEFAULT_PATH = Path("settings.json")
 FIELDS = tuple(f.name for f in fields(Config))
+MAX_BYTES = 64 * 1024  # a settings file is under 1 kB
+# The JSON type each field's annotation allows (config.py's annotations are strings).
+_TYPES = {f.name: str(f.type).replace(" ", "") for f in fields(Config)}
+_PROBE = {"int": -(2**70), "int|None": -(2**70), "float": -1.0, "str": "\0"}  # out of every range
+
+
+def _kind(value: object) -> str:
+    if value is None:
+        return "null"
+    return {bool: "a boolean", str: "a string", list: "a list", dict: "an object", int: "an integer",
+            float: "a number"}.get(type(value), f"a {type(value).__name__}")  # fmt: skip
+
+
+def _type_ok(kind: str, value: object) -> bool:
+    if isinstance(value, bool):
+        return False
+    if kind == "int":
+        return isinstance(value, int)
+    if kind == "int|None":
+        return value is None or isinstance(value, int)
+    if kind == "float":
+        return isinstance(value, (int, float))
+    if kind == "str":
+        return isinstance(value, str)
+    raise AssertionError(f"settings does not know the type {kind!r} of a Config field")  # a new field's type
+
+
+def _allowed(key: str, values: dict) -> str:
+    """What ``Config`` allows for ``key``, in its own words (its checks are the one home of the
+    ranges): the message it gives for a value of the right type outside every range, with the
+    file's L where the range depends on it (band, stride)."""
+    probe = {key: _PROBE[_TYPES[key]]}
+    L = values.get("L")
+    for context in ({"L": L} if _type_ok("int", L) else {}, {}):
+        try:
+            Config(**(context | probe))
+        except DiscreteActionsError as e:
+            msg = str(e).rsplit(", got ", 1)[0]
+            if msg.startswith(f"{key} "):
+                return msg + (" or null" if _TYPES[key] == "int|None" else "")
+    raise AssertionError(f"Config accepted {probe} for {key}")  # pragma: no cover
+
+
+def check_values(values: dict, where: str) -> None:
+    """Every value of ``values`` (Config field -> value) has its field's type: one line naming
+    the key, the value and what is allowed otherwise."""
+    for key, value in values.items():
+        if not _type_ok(_TYPES[key], value):
+            raise DiscreteActionsError(f"{where}: {_allowed(key, values)}, got {value!r} ({_kind(value)})")
 
 
 def save(cfg: Config, path: str | os.PathLike = DEFAULT_PATH) -> Path:
     """Write ``cfg`` to ``path`` (JSON), atomically."""
     if not isinstance(cfg, Config):
         raise DiscreteActionsError(f"cfg must be a Config, got {type(cfg).__name__}")
+    check_values(asdict(cfg), "cfg")  # Config(alpha="0.01") would be saved and refused on load
     path = Path(path)
     if not path.parent.is_dir():
         raise DiscreteActionsError(f"path: the folder {path.parent} does not exist")
@@ -36,28 +92,57 @@ def save(cfg: Config, path: str | os.PathLike = DEFAULT_PATH) -> Path:
 def load(path: str | os.PathLike = DEFAULT_PATH) -> Config:
     """Read settings saved by ``save``. Fields the file does not name keep their defaults."""
     path = Path(path)
+    where = f"settings file {str(path)!r}"
     try:
+        size = path.stat().st_size
+        if size > MAX_BYTES:
+            raise DiscreteActionsError(f"{where} is not a settings file ({size} bytes; one is under {MAX_BYTES})")
         doc = json.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
+    except DiscreteActionsError:
+        raise
+    except (FileNotFoundError, NotADirectoryError):
         raise DiscreteActionsError(f"path: no settings file at {path}") from None
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as e:
-        raise DiscreteActionsError(f"path: {path} is not a settings file ({e})") from None
-    if not isinstance(doc, dict) or doc.get("schema") != SCHEMA or not isinstance(doc.get("config"), dict):
-        raise DiscreteActionsError(f"path: {path} is not a settings file (schema {SCHEMA!r} expected)")
-    unknown = sorted(set(doc["config"]) - set(FIELDS))
+    except PermissionError:
+        raise DiscreteActionsError(f"{where} cannot be read: permission denied") from None
+    except RecursionError:
+        raise DiscreteActionsError(f"{where} is not a settings file (JSON nested too deeply)") from None
+    except (OSError, UnicodeDecodeError, ValueError) as e:  # ValueError: JSON, or an int of 5000 digits
+        raise DiscreteActionsError(f"{where} is not a settings file ({str(e)[:100]})") from None
+    if not isinstance(doc, dict):
+        raise DiscreteActionsError(
+            f"{where} is not a settings file (it holds {_kind(doc)}, not an object with schema {SCHEMA!r})"
+        )
+    if doc.get("schema") != SCHEMA:
+        raise DiscreteActionsError(f"{where} is not a settings file (schema {SCHEMA!r} expected)")
+    extra = sorted(set(doc) - {"schema", "config"})
+    if extra:
+        raise DiscreteActionsError(f"{where}: unknown key {extra[0]!r}; a settings file holds 'schema' and 'config'")
+    config = doc.get("config")
+    if not isinstance(config, dict):
+        raise DiscreteActionsError(f"{where}: config must be an object of settings, got {_kind(config)}")
+    unknown = sorted(set(config) - set(FIELDS))
     if unknown:
-        raise DiscreteActionsError(f"{path}: unknown settings {unknown}; valid fields are {list(FIELDS)}")
-    return Config(**doc["config"])  # Config checks every value and names a bad one
+        raise DiscreteActionsError(f"{where}: unknown settings {unknown}; valid fields are {list(FIELDS)}")
+    check_values(config, where)
+    try:
+        return Config(**config)  # Config checks every value's range and names a bad one
+    except DiscreteActionsError as e:
+        raise DiscreteActionsError(f"{where}: {e}") from None
 
 
 def load_or_default(path: str | os.PathLike = DEFAULT_PATH, default: Config | None = None) -> tuple[Config, str]:
     """``load(path)`` if the file exists, else ``default``; with a sentence saying where the
-    settings came from (empty when nothing was saved: the default needs no comment)."""
+    settings came from (empty when nothing was saved: the default needs no comment). A file that
+    cannot be used gives the default too, and the sentence says why (never an exception)."""
     path = Path(path)
     what = "default settings" if default is None else "the notebook's settings"
     default = default or Config()
-    if not path.exists():
+    try:
+        os.stat(path)
+    except (FileNotFoundError, NotADirectoryError):
         return default, ""
+    except OSError:
+        pass  # load says what is wrong (too long a name, permission)
     try:
         return load(path), f"settings loaded from {path}"
     except DiscreteActionsError as e:
