@@ -576,6 +576,8 @@ def load(path: str | os.PathLike) -> ExperienceSet:
     are checked against the format and the file's real size before it is read, up to
     ``MAX_DATA_BYTES`` (data/README.md, "What load accepts").
     """
+    if not isinstance(path, (str, bytes, os.PathLike)):
+        raise DiscreteActionsError(f"data file must be a path, got {type(path).__name__}")
     raw = os.fspath(path)
     if not isinstance(raw, str):
         raw = os.fsdecode(raw)
@@ -681,7 +683,7 @@ def _validate(es: ExperienceSet, where: str) -> None:
             raise DiscreteActionsError(f"{where}: {name} must have {total} rows, got shape {arr.shape}")
         if not np.all(np.isfinite(arr)):
             raise DiscreteActionsError(f"{where}: {name} holds NaN or infinity")
-    if not isinstance(es.channels, tuple) or es.channels != CHANNELS:
+    if not isinstance(es.channels, (tuple, list)) or tuple(es.channels) != CHANNELS:
         raise DiscreteActionsError(f"{where}: channels must be {CHANNELS}, got {es.channels!r}")
     if not _is_number(es.dt) or not math.isclose(es.dt, DT):
         raise DiscreteActionsError(f"{where}: dt must be {DT}, got {es.dt!r}")
