@@ -86,8 +86,12 @@ def _terminate(signum: int, frame: object) -> None:
 def exit_on_sigterm() -> None:
     """Make SIGTERM exit with 143 (128 + 15) the way Ctrl-C exits with 130: by raising in the
     main thread, so that every ``finally`` and ``atomic_write``'s cleanup runs and no partial
-    file is left. Call it once at the start of the command line's ``main``."""
-    signal.signal(signal.SIGTERM, _terminate)
+    file is left. Call it once at the start of the command line's ``main``; outside the main
+    thread (where Python cannot set handlers) it does nothing."""
+    import threading
+
+    if threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGTERM, _terminate)
 
 
 # -- atomic writes ----------------------------------------------------------------------------

@@ -299,3 +299,46 @@ def test_a_read_only_folder_as_an_unprivileged_user(shared):
     assert run.returncode == 0, run.stderr
     lines = run.stdout.splitlines()
     assert len(lines) == 4 and all("--out" in x and "permission denied" in x for x in lines), lines
+
+
+# -- the command line -------------------------------------------------------------------------
+CLI_WIRED = "exit_on_sigterm" in __import__("inspect").getsource(__import__("discrete_actions.cli").cli)
+SIMULATE = ["simulate", "--wheels", "1", "--null", "0", "--open-space", "0", "--out"]
+
+
+def paused_cli(argv, wrapper: bool):
+    env = os.environ | {files.FAULT_ENV: "save:pause", "PYTHONPATH": str(ROOT)}
+    if wrapper:  # what cli.main does once the lead wires files.exit_on_sigterm into it
+        code = (
+            "import sys; from discrete_actions import cli, files; "
+            "files.exit_on_sigterm(); sys.exit(cli.main(sys.argv[1:]))"
+        )
+        cmd = [sys.executable, "-c", code, *argv]
+    else:
+        cmd = [sys.executable, "-m", "discrete_actions", *argv]
+    p = subprocess.Popen(cmd, env=env, stderr=subprocess.PIPE, stdout=subprocess.DEVNULL, text=True)
+    line = p.stderr.readline()
+    assert line.strip() == "fault: paused at save", line + p.stderr.read()
+    return p
+
+
+def test_ctrl_c_during_simulates_save_exits_130_and_leaves_nothing(tmp_path):
+    p = paused_cli([*SIMULATE, str(tmp_path / "e.npz")], wrapper=False)
+    p.send_signal(signal.SIGINT)
+    assert p.wait(timeout=60) == 130 and "interrupted" in p.stderr.read()
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_sigterm_during_simulates_save_exits_143_and_leaves_nothing(tmp_path):
+    p = paused_cli([*SIMULATE, str(tmp_path / "e.npz")], wrapper=True)
+    p.send_signal(signal.SIGTERM)
+    assert p.wait(timeout=60) == 143
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.xfail(not CLI_WIRED, reason="cli.main does not call files.exit_on_sigterm yet", strict=True)
+def test_python_m_discrete_actions_exits_143_on_sigterm(tmp_path):
+    p = paused_cli([*SIMULATE, str(tmp_path / "e.npz")], wrapper=False)
+    p.send_signal(signal.SIGTERM)
+    assert p.wait(timeout=60) == 143
+    assert list(tmp_path.iterdir()) == []
