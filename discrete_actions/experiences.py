@@ -21,6 +21,7 @@ import errno
 import json
 import math
 import os
+import stat
 import tokenize
 import zipfile
 import zlib
@@ -478,6 +479,29 @@ def _what_it_is(head: bytes) -> str | None:
     return f"is not an .npz archive (it does not start like a zip archive; {NOT_CODE})"
 
 
+MAX_MEMBERS = 256  # a data file holds 16 arrays; more entries are not a data file
+
+
+def _entry_count(f) -> int | None:
+    """The number of entries the zip's end record declares (None: no end record found), read
+    before ``zipfile`` builds one object per entry (a file of a million empty entries)."""
+    f.seek(0, os.SEEK_END)
+    size = f.tell()
+    f.seek(max(0, size - (1 << 16) - 22))
+    tail = f.read()
+    at = tail.rfind(b"PK\x05\x06")
+    if at < 0 or len(tail) < at + 22:
+        return None
+    count = int.from_bytes(tail[at + 10 : at + 12], "little")
+    loc = tail.rfind(b"PK\x06\x07", 0, at)  # zip64: the end record's count may be 0xFFFF
+    if loc >= 0 and len(tail) >= loc + 20:
+        f.seek(int.from_bytes(tail[loc + 8 : loc + 16], "little"))
+        rec = f.read(56)
+        if rec[:4] == b"PK\x06\x06" and len(rec) == 56:
+            count = max(count, int.from_bytes(rec[32:40], "little"))
+    return count
+
+
 def _member_header(zf: zipfile.ZipFile, key: str, where: str) -> tuple[zipfile.ZipInfo, tuple, np.dtype]:
     """A member's .npy header, checked against the key's format and the member's real size."""
     info = zf.getinfo(f"{key}.npy")
@@ -590,11 +614,16 @@ def load(path: str | os.PathLike) -> ExperienceSet:
             raise DiscreteActionsError(f"{where} is not a valid path (it holds a NUL character)")
         if os.path.isdir(path):
             raise DiscreteActionsError(f"{where} is a folder, not a file")
+        if not stat.S_ISREG(os.stat(path).st_mode):  # before open: opening a pipe would wait for a writer
+            raise DiscreteActionsError(f"{where} is not a regular file (a device, a pipe or a socket)")
         with open(path, "rb") as f:
             head = f.read(64)
-        what = _what_it_is(head)
-        if what is not None:
-            raise DiscreteActionsError(f"{where} {what}")
+            what = _what_it_is(head)
+            if what is not None:
+                raise DiscreteActionsError(f"{where} {what}")
+            count = _entry_count(f)
+        if count is not None and count > MAX_MEMBERS:
+            raise DiscreteActionsError(f"{where} is not a data file: its zip directory declares {count} entries")
         schema, d = _read_arrays(path, where)
     except OSError as e:
         raise _open_error(where, e) from None

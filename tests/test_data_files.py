@@ -248,3 +248,22 @@ def test_an_npy_of_version_3_or_a_bad_header_is_one_line(good, tmp_path):
 def test_the_shipped_set_still_loads():
     es = ex.load_shipped()
     assert es.n == 120 and es.schema == ex.SCHEMA
+
+
+def test_devices_pipes_and_archives_of_many_entries(tmp_path):
+    import os
+
+    os.mkfifo(tmp_path / "pipe.npz")
+    refused(tmp_path / "pipe.npz", "is not a regular file")  # at once: opening it would wait for a writer
+    refused("/dev/zero", "is not a regular file")
+    for n in (300, 66_000):  # 66 000 needs zip64's end record
+        with zipfile.ZipFile(tmp_path / "many.npz", "w") as zf:
+            for i in range(n):
+                zf.writestr(f"{i}", b"")
+        tracemalloc.start()
+        try:
+            refused(tmp_path / "many.npz", f"its zip directory declares {n} entries")
+            peak = tracemalloc.get_traced_memory()[1]
+        finally:
+            tracemalloc.stop()
+        assert peak < 1e6
