@@ -23,6 +23,7 @@ import math
 import os
 import stat
 import tokenize
+import warnings
 import zipfile
 import zlib
 from collections.abc import Sequence
@@ -517,7 +518,9 @@ def _member_header(zf: zipfile.ZipFile, key: str, where: str) -> tuple[zipfile.Z
             raise DiscreteActionsError(f"{where}: {key} is a .npy array of version {version}; data files use 1.0, 2.0")
         read_header = np.lib.format.read_array_header_1_0 if version == (1, 0) else np.lib.format.read_array_header_2_0
         try:
-            shape, _, dtype = read_header(fp)
+            with warnings.catch_warnings():  # a mangled header may warn while it is parsed: it is refused below
+                warnings.simplefilter("ignore")
+                shape, _, dtype = read_header(fp)
         except (ValueError, TypeError, SyntaxError, tokenize.TokenError, RecursionError) as e:
             # numpy parses the header as a Python literal (and old headers with tokenize)
             why = str(e).splitlines()[0][:80] if str(e) else type(e).__name__
