@@ -185,6 +185,11 @@ def write_text(path: str | os.PathLike, text: str) -> Path:
 
 
 # -- output-path checks -----------------------------------------------------------------------
+def _short(text: str) -> str:
+    """A path short enough for one line."""
+    return text if len(text) <= 160 else f"{text[:100]}...{text[-40:]}"
+
+
 def _why(e: OSError) -> str:
     if isinstance(e, PermissionError):
         return "permission denied"
@@ -201,7 +206,10 @@ def _probe(folder: Path, flag: str, value: str, name: str = "probe") -> None:
     try:
         fd, tmp = _temp_path(folder / name)
     except OSError as e:
-        raise DiscreteActionsError(f"{flag} {value!r}: cannot write in {str(folder)!r} ({_why(e)})") from None
+        # ENOENT in a folder that exists: a virtual file system (/proc, /sys) that makes no files
+        why = "the system makes no files there" if isinstance(e, FileNotFoundError) else _why(e)
+        shown = f"{flag} {_short(value)!r}"
+        raise DiscreteActionsError(f"{shown}: cannot write in {_short(str(folder))!r} ({why})") from None
     os.close(fd)
     with contextlib.suppress(FileNotFoundError):
         os.unlink(tmp)
@@ -211,11 +219,11 @@ def _check_name(flag: str, value: str, path: Path) -> None:
     if value == "":
         raise DiscreteActionsError(f"{flag} must be a path, got an empty string")
     if "\0" in value:
-        raise DiscreteActionsError(f"{flag} must be a path without NUL characters, got {value!r}")
+        raise DiscreteActionsError(f"{flag} must be a path without NUL characters, got {_short(value)!r}")
     for part in path.parts:
         if len(os.fsencode(part)) > _NAME_MAX - _TMP_OVERHEAD:
             raise DiscreteActionsError(
-                f"{flag} {value!r}: the name {part[:20]!r}... is too long "
+                f"{flag} {_short(value)!r}: the name {part[:20]!r}... is too long "
                 f"(at most {_NAME_MAX - _TMP_OVERHEAD} bytes per name)"
             )
 
@@ -241,17 +249,19 @@ def check_out_dir(path: str | os.PathLike, flag: str = "--out") -> Path:
         st = _stat(p)
         if st is not None:
             if not os.path.isdir(p):
-                raise DiscreteActionsError(f"{flag} {value!r} exists and is not a folder")
+                raise DiscreteActionsError(f"{flag} {_short(value)!r} exists and is not a folder")
             _probe(p, flag, value)
             return p
         parent = p.absolute().parent
         while _stat(parent) is None and parent != parent.parent:
             parent = parent.parent
         if not parent.is_dir():
-            raise DiscreteActionsError(f"{flag} {value!r} cannot be created: {str(parent)!r} is a file, not a folder")
+            raise DiscreteActionsError(
+                f"{flag} {_short(value)!r} cannot be created: {_short(str(parent))!r} is a file, not a folder"
+            )
         _probe(parent, flag, value)
     except OSError as e:
-        raise DiscreteActionsError(f"{flag} {value!r}: {_why(e)}") from None
+        raise DiscreteActionsError(f"{flag} {_short(value)!r}: {_why(e)}") from None
     return p
 
 
@@ -262,19 +272,19 @@ def check_out_file(path: str | os.PathLike, flag: str = "--out", suffix: str | N
     p = Path(value)
     _check_name(flag, value, p)
     if suffix is not None and p.suffix != suffix:
-        raise DiscreteActionsError(f"{flag} must end in {suffix}, got {value!r}")
+        raise DiscreteActionsError(f"{flag} must end in {suffix}, got {_short(value)!r}")
     try:
         if os.path.isdir(p):
-            raise DiscreteActionsError(f"{flag} {value!r} is a folder; a file must go there")
+            raise DiscreteActionsError(f"{flag} {_short(value)!r} is a folder; a file must go there")
         parent = p.parent
         st = _stat(parent)
         if st is None:
-            raise DiscreteActionsError(f"{flag} {value!r}: the folder {str(parent)!r} does not exist")
+            raise DiscreteActionsError(f"{flag} {_short(value)!r}: the folder {_short(str(parent))!r} does not exist")
         if not parent.is_dir():
-            raise DiscreteActionsError(f"{flag} {value!r}: {str(parent)!r} is a file, not a folder")
+            raise DiscreteActionsError(f"{flag} {_short(value)!r}: {_short(str(parent))!r} is a file, not a folder")
         _probe(parent, flag, value, p.name)
     except OSError as e:
-        raise DiscreteActionsError(f"{flag} {value!r}: {_why(e)}") from None
+        raise DiscreteActionsError(f"{flag} {_short(value)!r}: {_why(e)}") from None
     return p
 
 
