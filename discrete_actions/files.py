@@ -422,7 +422,7 @@ def write_set(
                 os.fsync(f.fileno())
             digests[name] = _sha256(tmp)
             fault("set-staged")
-        doc = {"schema": SET_SCHEMA, "set": secrets.token_hex(8), "files": digests} | dict(info or {})
+        doc = dict(info or {}) | {"schema": SET_SCHEMA, "set": secrets.token_hex(8), "files": digests}
         with _lock(folder, manifest_name):
             old = read_manifest(folder, manifest_name)
             with contextlib.suppress(FileNotFoundError):
