@@ -29,6 +29,7 @@ import zlib
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -431,7 +432,7 @@ def save(es: ExperienceSet, path: str | os.PathLike) -> Path:
         meta = json.dumps(es.meta, sort_keys=True, allow_nan=False)
     except (TypeError, ValueError) as e:
         raise DiscreteActionsError(f"cannot save an experience set whose meta is not plain JSON ({e})") from None
-    arrays = {
+    arrays: dict[str, Any] = {
         "schema": np.array(schema),
         "channels": np.array(es.channels),
         "dt": np.array(es.dt),

@@ -122,7 +122,7 @@ def clean_leftovers(folder: str | os.PathLike) -> list[Path]:
     A leftover whose PID is a live process (another writer, right now) is left alone; so is
     every other file. A folder that cannot be listed has nothing to clean."""
     folder = Path(folder)
-    removed = []
+    removed: list[Path] = []
     try:
         names = os.listdir(folder)
     except OSError:

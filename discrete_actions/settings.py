@@ -19,6 +19,7 @@ import json
 import os
 from dataclasses import asdict, fields
 from pathlib import Path
+from typing import Any
 
 from .checks import DiscreteActionsError
 from .config import Config
@@ -58,9 +59,10 @@ def _allowed(key: str, values: dict) -> str:
     """What ``Config`` allows for ``key``, in its own words (its checks are the one home of the
     ranges): the message it gives for a value of the right type outside every range, with the
     file's L where the range depends on it (band, stride)."""
-    probe = {key: _PROBE[_TYPES[key]]}
+    probe: dict[str, Any] = {key: _PROBE[_TYPES[key]]}
     L = values.get("L")
-    for context in ({"L": L} if _type_ok("int", L) else {}, {}):
+    contexts: tuple[dict[str, Any], ...] = ({"L": L} if _type_ok("int", L) else {}, {})
+    for context in contexts:
         try:
             Config(**(context | probe))
         except DiscreteActionsError as e:
