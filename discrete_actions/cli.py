@@ -57,8 +57,8 @@ _CONFIG_HELP = {
     "alpha": (float, "significance level"),
     "experience_alpha": (float, "distinctive-experience level"),
     "correction": (str, "multiple-comparison correction"),
-    "test": (str, "centroid test"),
-    "screen": (str, "centroids to analyse"),
+    "test": (str, "centroid test, one step of a method: not with --method"),
+    "screen": (str, "centroids to analyse, one step of a method: not with --method"),
     "seed": (int, "random seed"),
     "randomizations": (int, "randomizations R"),
 }
@@ -74,14 +74,35 @@ def _config_arguments(parser: argparse.ArgumentParser) -> None:
         default = getattr(defaults, name)
         among = f": {', '.join(choices[name])}" if name in choices else ""
         shown = "none" if default is None else default
+        if name in METHOD_STEPS:  # None: the method's; given, the one configuration it names
+            default, shown = None, "the method's"
         parser.add_argument(f"--{name.replace('_', '-')}", dest=name, type=kind, default=default,
                             help=f"{text}{among} (default {shown})")  # fmt: skip
+
+
+METHOD_STEPS = ("test", "screen")  # the fields a named method fixes (config.METHOD_FIELDS)
 
 
 def _config(args: argparse.Namespace) -> Config:
     from .config import Config
 
     return Config(**{name: getattr(args, name) for name in _CONFIG_HELP})
+
+
+def _methods(args: argparse.Namespace) -> tuple[str, ...]:
+    """The methods ``reproduce`` runs: ``--method`` (default both), or, with ``--test`` or
+    ``--screen`` instead, the one all-centroids configuration with that step changed."""
+    from .config import METHODS
+
+    steps = [f"--{f}" for f in METHOD_STEPS if getattr(args, f) is not None]
+    if args.method is not None and steps:
+        raise DiscreteActionsError(
+            f"--method and {' and '.join(steps)} cannot be combined: --method fixes the test and the screen "
+            f"(paper: gtest, significant; all-centroids: randomization, all); give one or the other"
+        )
+    if steps:
+        return ("all-centroids",)
+    return METHODS if args.method in (None, "both") else (args.method,)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -101,6 +122,10 @@ def build_parser() -> argparse.ArgumentParser:
     rep = sub.add_parser("reproduce", help="learn the discrete actions and write the paper's figures")
     _data_argument(rep)
     _config_arguments(rep)
+    rep.add_argument("--method", choices=("paper", "all-centroids", "both"), default=None,
+                     help="paper (G-test screen, + centroids), all-centroids (randomization test, every centroid) "
+                          "or both: DIR/paper/, DIR/all-centroids/ and one DIR/summary.md (default both; "
+                          "not with --test or --screen, which run one configuration)")  # fmt: skip
     rep.add_argument("--out", required=True, help="output directory")
 
     summ = sub.add_parser("summary", help="describe a recorded experience set")
@@ -247,6 +272,7 @@ def _reproduce(args: argparse.Namespace) -> int:
     from . import report
     from .pipeline import Pipeline
 
+    methods = _methods(args)  # a flag conflict is an error before any work
     cfg = _config(args)
     out = Path(args.out)
     if out.exists() and not out.is_dir():
@@ -254,10 +280,20 @@ def _reproduce(args: argparse.Namespace) -> int:
     t0 = time.perf_counter()
     es = _data(args.data)
     pipe = Pipeline(es)
-    result = pipe.run(cfg)
-    report.write(result, es, out, data=args.data or "shipped")
+    data = args.data or "shipped"
+    if len(methods) == 1:
+        # --test/--screen alone keep their values; a named method brings its own.
+        result = pipe.run(cfg if args.method is None else cfg.replace(method=methods[0]))
+        report.write(result, es, out, data=data)
+        print(report.summary_markdown(result, es))
+        wrote = f"{out}/actions.json, figure1.png, figure2.png, summary.md"
+    else:
+        results = {m: pipe.run(cfg.replace(method=m)) for m in methods}
+        report.write_both(results, es, out, data=data)
+        print(report.both_markdown(results, es))
+        wrote = (f"{out}/summary.md and, for each of {', '.join(methods)}, {out}/METHOD/actions.json, "
+                 "figure1.png, figure2.png, summary.md")
     total = time.perf_counter() - t0
-    print(report.summary_markdown(result, es))
     split = ", ".join(f"{k} {v:.1f} s" for k, v in pipe.timings.items())
-    print(f"reproduce took {total:.1f} s ({split}); wrote {out}/actions.json, figure1.png, figure2.png, summary.md")
+    print(f"reproduce took {total:.1f} s ({split}); wrote {wrote}")
     return 0

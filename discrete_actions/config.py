@@ -5,6 +5,19 @@ settings and a panel can read the defaults and the valid choices without loading
 ``pipeline.Config`` is this class. The choices are named here once: the DTW engines
 (``alphabet``), the centroid tests (``outcomes``), the multiple-comparison corrections
 (``actions``) and the screens of the centroids that go on to the grid (``pipeline``).
+
+The two named methods (``METHODS``, docs/method.md "Two methods") fix the centroid test and
+the screen, the two steps in which they differ:
+
+- ``paper``: the paper's procedure (paper 2.2-2.4): a window-level G-test, and only the
+  centroids it calls ``+`` for the wheels controller go on to the grid. The G-test is far too
+  confident, but as a screen it never looks at the parameters, so the KL test stays valid.
+- ``all-centroids`` (the default): the experience-level randomization test, and every
+  centroid goes on to the grid (the valid test has too little power to screen: METHOD 4).
+
+``Config(method=m)`` takes the method's test and screen; ``test`` or ``screen`` given beside
+it change that one step (a variant, e.g. the paper's screen with the valid test; notebook 05)
+and ``Config.variant`` says which. ``replace(method=m)`` resets both to the new method's.
 """
 
 from __future__ import annotations
@@ -17,6 +30,24 @@ ENGINES = ("numba", "tslearn")  # numba: discrete_actions.dtw; tslearn: the refe
 TESTS = ("randomization", "gtest")
 CORRECTIONS = ("none", "holm", "bh")
 SCREENS = ("all", "positive", "significant")
+METHODS = ("paper", "all-centroids")
+# The test and screen each named method fixes (the only fields in which they differ).
+METHOD_FIELDS = {
+    "paper": {"test": "gtest", "screen": "significant"},
+    "all-centroids": {"test": "randomization", "screen": "all"},
+}
+METHOD_TEXT = {
+    "paper": "the paper's procedure: window-level G-test screen, only the wheels controller's + centroids",
+    "all-centroids": "experience-level randomization test, every centroid to the KL test",
+}
+
+
+def band_label(band: int | None) -> str:
+    """What a DTW ``band`` means, for every place that prints a configuration (METHOD 3):
+    ``full DTW`` (None), ``Euclidean (band 0)``, else ``Sakoe-Chiba band r``."""
+    if band is None:
+        return "full DTW"
+    return "Euclidean (band 0)" if band == 0 else f"Sakoe-Chiba band {band}"
 
 
 @dataclass(frozen=True)
@@ -30,8 +61,10 @@ class Config:
     stride: int | None = None  # None: L, non-overlapping windows
     max_iter: int = 10
     engine: str = "numba"  # DTW engine: numba (fast) or tslearn (the reference)
-    test: str = "randomization"
-    screen: str = "all"  # which centroids go on to the parameter analysis (docs/method.md)
+    method: str = "all-centroids"  # a named method: it fixes test and screen (module docstring)
+    # None: the method's. After construction both are always a str (what runs).
+    test: str = None  # type: ignore[assignment]
+    screen: str = None  # type: ignore[assignment]  # which centroids go on to the parameter analysis
     alpha: float = 0.01
     experience_alpha: float = 0.05
     grid: int = 6
@@ -49,6 +82,10 @@ class Config:
             check_int("stride", self.stride, 1, self.L)
         check_int("max_iter", self.max_iter, 1, 1000)
         check_choice("engine", self.engine, ENGINES)
+        check_choice("method", self.method, METHODS)
+        for name, value in METHOD_FIELDS[self.method].items():
+            if getattr(self, name) is None:
+                object.__setattr__(self, name, value)  # frozen: the method's value, once
         check_choice("test", self.test, TESTS)
         check_choice("screen", self.screen, SCREENS)
         check_alpha(self.alpha, "alpha")
@@ -59,4 +96,20 @@ class Config:
         check_int("randomizations", self.randomizations, 1, 10_000_000)
 
     def replace(self, **changes) -> Config:
-        return Config(**(asdict(self) | changes))
+        """A copy with ``changes``; a new ``method`` brings its own test and screen unless
+        ``changes`` name them too."""
+        base = asdict(self)
+        if "method" in changes:
+            base |= dict.fromkeys(METHOD_FIELDS[check_choice("method", changes["method"], METHODS)], None)
+        return Config(**(base | changes))
+
+    @property
+    def variant(self) -> str:
+        """The steps changed from the named method (e.g. ``test = randomization``), or ''."""
+        own = METHOD_FIELDS[self.method]
+        return ", ".join(f"{k} = {getattr(self, k)}" for k, v in own.items() if getattr(self, k) != v)
+
+    @property
+    def method_label(self) -> str:
+        """The method as a reader should see it: its name, and any step changed from it."""
+        return self.method + (f" (variant: {self.variant})" if self.variant else "")

@@ -23,6 +23,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.patches import Rectangle
 
+from .config import band_label
 from .experiences import ExperienceSet
 from .pipeline import Result
 from .plots import MARKERS, OKABE_ITO, axes_or_new
@@ -60,7 +61,8 @@ def figure1(result: Result, es: ExperienceSet, ax: plt.Axes | None = None) -> pl
     ax.set_aspect("equal")
     ax.set_xlabel("left wheel speed l (mm/s)")
     ax.set_ylabel("right wheel speed r (mm/s)")
-    ax.set_title("Figure 1: wheels experiences, marked by distinctive outcome")
+    ax.set_title(f"Figure 1 ({result.config.method_label} method):\nwheels experiences, marked by distinctive outcome",
+                 fontsize=10)  # fmt: skip
     ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), title="centroid", title_fontsize=8)
     fig.tight_layout()
     return fig
@@ -108,7 +110,8 @@ def figure2(result: Result, max_cols: int = 4) -> plt.Figure:
         ax.axis("off")
     cax = fig.add_axes((1 - 1.0 / width, 0.55 / height, 0.18 / width, 1 - 1.5 / height))
     fig.colorbar(im, cax=cax, label="p(C | cell)")
-    fig.suptitle("Figure 2: discrete actions (darker = outcome more likely; outlined = significant cell)", fontsize=10)
+    fig.suptitle(f"Figure 2 ({result.config.method_label} method): discrete actions (darker = outcome more likely; "
+                 "outlined = significant cell)", fontsize=10)  # fmt: skip
     return fig
 
 
@@ -175,7 +178,7 @@ def dtw_alignment(x: np.ndarray, y: np.ndarray, band: int | None = None, channel
         right.set_ylim(-0.5, len(x) - 0.5)
     right.set_xlabel(f"sample of {names[1]}")
     right.set_ylabel(f"sample of {names[0]}")
-    right.set_title("warping path over the cost matrix" + ("" if band is None else f" (band {band})"), fontsize=10)
+    right.set_title(f"warping path over the cost matrix ({band_label(band)})", fontsize=10)
     fig.tight_layout()
     return fig
 
@@ -342,5 +345,44 @@ def null_counts(found: dict[str, np.ndarray], real: dict[str, int] | None = None
             ax.axvline(real[corr], color="#D55E00", lw=2, ls="--", label=f"real data: {real[corr]}")
             ax.legend(fontsize=7)
     axes[0, 0].set_ylabel("shuffled data sets")
+    fig.tight_layout()
+    return fig
+
+
+SWEEP_MEASURES = (
+    ("actions", "actions found"),
+    ("names", "distinct motion names"),
+    ("experience_purity", "mean experience purity"),
+    ("recall", "mean recall"),
+)
+
+
+def sweep_distributions(rows: Sequence, shuffle: int = 0) -> plt.Figure:
+    """How the methods of a sweep (``sweep.run(...)`` rows) spread over its data seeds: one
+    panel per measure (actions, distinct names, mean experience purity and recall against the
+    world's truth, METHOD 8), one row of points per method, each point a (seed, setting).
+    ``shuffle`` 0 is the real data; a shuffle's rows are the null data sets."""
+    mine = [r for r in rows if r.shuffle == shuffle]
+    methods = sorted({r.method for r in mine}, key=lambda m: (m != "paper", m))  # the paper's first
+    fig, axes = plt.subplots(1, len(SWEEP_MEASURES), figsize=(3.1 * len(SWEEP_MEASURES), 0.6 * len(methods) + 2.2),
+                             dpi=80, squeeze=False)  # fmt: skip
+    rng = np.random.default_rng(0)  # jitter only, so that equal values stay visible
+    for ax, (field, text) in zip(axes[0], SWEEP_MEASURES):
+        for y, m in enumerate(methods):
+            vals = np.array([np.nan if getattr(r, field) is None else getattr(r, field) for r in mine if r.method == m])
+            vals = vals[np.isfinite(vals)]
+            ax.scatter(vals, y + rng.uniform(-0.12, 0.12, len(vals)), s=30, color=OKABE_ITO[y % len(OKABE_ITO)],
+                       edgecolor="black", linewidth=0.4, zorder=3)  # fmt: skip
+            if len(vals):
+                ax.plot([np.median(vals)] * 2, [y - 0.3, y + 0.3], color="black", lw=2, zorder=4)
+        ax.set_yticks(range(len(methods)), methods if ax is axes[0, 0] else [""] * len(methods))
+        ax.set_ylim(-0.6, len(methods) - 0.4)
+        ax.set_xlabel(text)
+        ax.grid(axis="x", color="#eeeeee", zorder=0)
+        if field in ("experience_purity", "recall"):
+            ax.set_xlim(-0.05, 1.05)
+    seeds = len({r.data_seed for r in mine})
+    what = "real data" if shuffle == 0 else f"shuffle {shuffle}"
+    fig.suptitle(f"The methods over {seeds} data seeds ({what}; bar: median)", fontsize=10)
     fig.tight_layout()
     return fig

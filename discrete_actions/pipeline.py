@@ -35,13 +35,11 @@ from . import distinctive_experiences as dexp
 from . import lsequences as lseq
 from . import naming, outcomes
 from .checks import DiscreteActionsError, Seed, check_choice, check_int, check_random_state
-from .config import SCREENS, Config
+from .config import SCREENS, TESTS, Config
 from .experiences import PARAM_RANGE, ExperienceSet
 from .lsequences import Sequences
 
 __all__ = ["SCREENS", "STAGES", "Config", "Pipeline", "Result", "Sequences", "Tokens"]
-
-
 
 _ALPHABET = ("L", "M", "seed", "k", "band", "max_iter", "engine")
 STAGES = {
@@ -72,7 +70,7 @@ class Result:
     config: Config
     alphabet: alph.Alphabet
     centroids_physical: np.ndarray  # (k, L, 5) heading change in deg, velocities in mm/s, deg/s
-    centroid_tests: outcomes.CentroidTests
+    centroid_tests: outcomes.CentroidTests  # the test ``config.test`` names, the one that screens
     signs: np.ndarray  # (n_controllers, k) '+', '-', '0'
     window_counts: np.ndarray  # (n_experiences, k)
     window_labels: np.ndarray  # (n_windows,) the centroid of every window (``Tokens.labels``)
@@ -84,6 +82,20 @@ class Result:
     kl_p_adjusted: dict[int, float]
     actions: tuple[act.Action, ...]
     notes: tuple[str, ...] = field(default=())
+    # Both centroid tests, by name (``config.TESTS``): the centroid table shows both signs.
+    sign_tests: dict[str, outcomes.CentroidTests] = field(default_factory=dict)
+
+    def signs_of(self, test: str) -> np.ndarray:
+        """(n_controllers, k) signs of the centroid ``test`` at ``config.alpha``."""
+        test = check_choice("test", test, tuple(self.sign_tests) or (self.config.test,))
+        tests = self.sign_tests.get(test, self.centroid_tests)
+        return tests.signs(self.config.alpha)
+
+    @property
+    def tested(self) -> list[int]:
+        """The screened centroids with a distinctive wheels experience: the ones whose KL test
+        ran, across which ``truth.survivors`` corrects (paper 2.4)."""
+        return [c for c in sorted(self.tests) if self.tests[c].m > 0]
 
     @property
     def outcome_labels(self) -> list[str]:
@@ -231,18 +243,22 @@ class Pipeline:
         return self._cached("grid_test", cfg, compute, extra=(centroid,))
 
     def screened(self, cfg: Config, ct: outcomes.CentroidTests) -> np.ndarray:
-        """Centroids that go on to the parameter analysis (a deviation, see docs/method.md).
+        """Centroids that go on to the parameter analysis (``cfg.screen``, set by ``cfg.method``).
 
-        ``significant``: the paper's rule, the positively distinctive ones (d > 0, p < alpha).
-        ``positive``: every centroid with d > 0. ``all`` (default): every centroid.
+        ``significant``: the paper's rule, the wheels controller's positively distinctive ones
+        (``+`` at alpha under ``cfg.test``; the ``paper`` method's, with the G-test).
+        ``positive``: every centroid with d > 0. ``all`` (the ``all-centroids`` method's):
+        every centroid.
 
-        Why not the paper's rule: with 96 of 120 runs under wheels, an outcome seen in K wheels
-        runs and in no other can reach at best p = C(96, K) / C(120, K) (about 0.8^K) over
-        experiences, below 0.01 only for K >= 21, and most motions fill 10-20 runs. And an
-        outcome that another controller also causes (open_space drives forward, null sits
-        still) can have d <= 0 although some wheels parameters cause it reliably. The KL test
-        is the test of whether the parameters cause C; the screen never looks at them, so that
-        test stays valid whichever screen is used.
+        Why not the paper's rule with the valid test: with 96 of 120 runs under wheels, an
+        outcome seen in K runs, all of them wheels runs, can reach at best the one-sided p
+        C(96, K) / C(120, K) over experiences (``outcomes.best_p_value``); the sign test
+        doubles it and is below 0.01 only from ``outcomes.min_runs(96, 120, 0.01, tails=2)``
+        runs on, more than most motions fill. And an outcome that another controller also
+        causes (open_space drives forward, null sits still) can have d <= 0 although some
+        wheels parameters cause it reliably. The KL test is the test of whether the
+        parameters cause C; the screen never looks at them, so that test stays valid
+        whichever screen is used (METHOD 4).
         """
         if cfg.screen == "all":
             return np.arange(ct.d.shape[1])
@@ -284,4 +300,6 @@ class Pipeline:
             kl_p_adjusted=chosen.kl_p_adjusted,
             actions=chosen.actions,
             notes=chosen.notes,
+            # The other test is cached like this one and never changes what is screened.
+            sign_tests={t: self.centroid_tests(cfg.replace(test=t)) for t in TESTS},
         )

@@ -1,4 +1,5 @@
-"""Text reports: what ``reproduce`` writes (actions.json, the two figures, summary.md), the
+"""Text reports: what ``reproduce`` writes (actions.json, the two figures, summary.md; for
+``--method both`` one folder per method and one summary.md with the paper's method first), the
 lines the panels print under a figure, and ``describe``, an experience set in a table (what the
 ``summary`` and ``simulate`` commands print, notebook 02 shows).
 """
@@ -12,6 +13,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .checks import DiscreteActionsError
+from .config import METHOD_TEXT, METHODS, TESTS, Config, band_label
 from .experiences import ExperienceSet
 from .files import atomic_write, write_text
 from .pipeline import Result
@@ -48,18 +51,50 @@ def describe(es: ExperienceSet) -> str:
     return "\n".join(lines)
 
 
-def to_dict(result: Result, data: str | None = None) -> dict:
-    """The result as plain JSON-ready data (the actions.json schema)."""
+SCHEMA = "discrete-actions/actions/2"  # 2: method, truth scores, survivors, cell_purity (purity an alias)
+# Why the all-centroids method stands beside the paper's in a --method both summary.
+EXTENSION_REASON = (
+    "The paper screens the centroids by their window-level G-test, which treats the windows of one run as "
+    "independent and is far too confident. The valid test randomizes over whole runs, and with {n_w} wheels runs "
+    "of {n} it cannot reach p < {alpha} {limit} (outcomes.min_runs), "
+    "so as a screen it lets almost nothing through. This extension sends every centroid to the KL test "
+    "instead; the screen never looks at the parameters, so that test stays valid either way."
+)
+
+
+def _finite(x: float) -> float | None:
+    """JSON has no NaN: a share with nothing to count is null."""
+    return None if x != x else float(x)
+
+
+def to_dict(result: Result, es: ExperienceSet, data: str | None = None) -> dict:
+    """The result as plain JSON-ready data (schema ``SCHEMA``, described in the README).
+
+    Per action, beside its tests: ``experiences`` (data-set indices), ``experience_purity`` and
+    ``recall`` against the world's true motion (``truth.headline``; null where nothing to
+    count), ``cell_purity`` (``purity`` is its old name, kept as an alias for one release),
+    and ``survives_holm`` / ``survives_bh`` across the tested centroids.
+    """
+    from . import truth
+
     ct = result.centroid_tests
     labels = result.outcome_labels
+    both = {t: result.signs_of(t) for t in result.sign_tests}
     centroids = []
     for c in range(result.alphabet.k):
         entry: dict = {"id": c, "outcome_label": labels[c]}
         for i, name in enumerate(ct.controllers):
-            entry[name] = {"sign": str(result.signs[i, c]), "p_value": float(ct.p[i, c]), "d": float(ct.d[i, c])}
+            entry[name] = {
+                "sign": str(result.signs[i, c]),
+                "p_value": float(ct.p[i, c]),
+                "d": float(ct.d[i, c]),
+                "signs": {t: str(s[i, c]) for t, s in both.items()},
+            }
         centroids.append(entry)
-    actions = [
-        {
+    head = truth.headline(result, es)
+    actions = []
+    for a, score, holm, bh in zip(result.actions, head.scores, head.survives_holm, head.survives_bh):
+        actions.append({
             "controller": a.controller,
             "centroid": a.centroid,
             "p_value": a.p_value,
@@ -68,13 +103,27 @@ def to_dict(result: Result, data: str | None = None) -> dict:
             "label": a.label,
             "outcome_label": a.outcome_label,
             "labels_agree": a.agree,
-            "purity": a.purity,
+            "survives_holm": holm,
+            "survives_bh": bh,
+            "experiences": list(score.experiences),
+            "experience_purity": _finite(score.experience_purity),
+            "recall": _finite(score.recall),
+            "cell_purity": a.purity,
+            "purity": a.purity,  # deprecated alias of cell_purity, for one release
             "cells": [{"r": list(c.r), "l": list(c.l), "p_value": c.p_value, "name": c.name} for c in a.cells],
-        }
-        for a in result.actions
-    ]
+        })  # fmt: skip
     config = asdict(result.config) | ({"data": data} if data else {})
-    return {"config": config, "centroids": centroids, "actions": actions, "notes": list(result.notes)}
+    return {"schema": SCHEMA, "config": config, "centroids": centroids, "actions": actions, "notes": list(result.notes)}
+
+
+def settings_line(cfg: Config) -> str:
+    """Every setting of ``cfg`` in one sentence, saying what ran (the method, the DTW band)."""
+    return (
+        f"Method: {cfg.method_label} (test = {cfg.test}, screen = {cfg.screen}). "
+        f"Settings: L = {cfg.L}, M = {cfg.M}, k = {cfg.k}, DTW = {band_label(cfg.band)}, "
+        f"grid = {cfg.grid} x {cfg.grid}, alpha = {cfg.alpha}, experience alpha = {cfg.experience_alpha}, "
+        f"correction = {cfg.correction}, R = {cfg.randomizations}, seed = {cfg.seed}."
+    )
 
 
 def actions_line(result: Result) -> str:
@@ -91,59 +140,136 @@ def actions_line(result: Result) -> str:
     )
 
 
+_TEST_SHORT = {"gtest": "G", "randomization": "rand"}
+
+
+def _sign_cell(result: Result, i: int, c: int) -> str:
+    """'G + / rand 0 (p = ...)': both tests' signs, the p of the test that screened."""
+    signs = " / ".join(f"{_TEST_SHORT[t]} {result.signs_of(t)[i, c]}" for t in TESTS if t in result.sign_tests)
+    return f"{signs or result.signs[i, c]} (p = {result.centroid_tests.p[i, c]:.2g})"
+
+
 def outcome_table(result: Result) -> str:
-    """Sign and p-value per controller (rows) and centroid (columns), as plain text."""
+    """Per controller (rows) and centroid (columns): the signs of both centroid tests (G-test
+    and randomization) and the p-value of the configured one, as plain text."""
     ct = result.centroid_tests
     k = ct.p.shape[1]
-    lines = [f"{'':11s}" + "".join(f"{'C' + str(c):>14s}" for c in range(k))]
+    width = 24 if result.sign_tests else 14
+    lines = [
+        f"signs: G = window-level G-test, rand = experience-level randomization test; "
+        f"p of the {result.config.test} test (the one that screens)",
+        f"{'':11s}" + "".join(f"{'C' + str(c):>{width}s}" for c in range(k)),
+    ]
     for i, name in enumerate(ct.controllers):
-        lines.append(f"{name:11s}" + "".join(f"{result.signs[i, c]} ({ct.p[i, c]:.2g})".rjust(14) for c in range(k)))
-    lines.append(f"{'outcome':11s}" + "".join(f"{lab:>14s}" for lab in result.outcome_labels))
+        lines.append(f"{name:11s}" + "".join(_sign_cell(result, i, c).rjust(width) for c in range(k)))
+    lines.append(f"{'outcome':11s}" + "".join(f"{lab:>{width}s}" for lab in result.outcome_labels))
     return "\n".join(lines)
 
 
-def summary_markdown(result: Result, es: ExperienceSet) -> str:
-    """A short readable report of ``result``."""
+def _mean(xs) -> str:
+    xs = [x for x in xs if x == x]
+    return f"{sum(xs) / len(xs):.0%}" if xs else "n/a"
+
+
+def _body(result: Result, es: ExperienceSet, level: str = "##", figures: str = "") -> list[str]:
+    """The report of one method: settings, actions (with truth scores and survivors),
+    centroids (both tests' signs), notes, figures under the folder ``figures``."""
+    from . import truth
+
     cfg = result.config
     acts = result.actions
     lines = [
-        "# Discrete actions found",
-        "",
         f"Data: {es.n} experiences ({', '.join(f'{v} {k}' for k, v in es.counts().items())}), seed {es.seed}. "
-        f"Settings: L = {cfg.L}, M = {cfg.M}, k = {cfg.k}, band = {cfg.band or 'none (full DTW)'}, "
-        f"grid = {cfg.grid} x {cfg.grid}, alpha = {cfg.alpha}, experience alpha = {cfg.experience_alpha}, "
-        f"correction = {cfg.correction}, screen = {cfg.screen}, R = {cfg.randomizations}.",
+        + settings_line(cfg),
         "",
     ]
+    head = truth.headline(result, es)
     if acts:
         names = sorted({a.label for a in acts})
         agree = sum(a.agree for a in acts)
         lines += [
-            f"**{len(acts)} significant wheels actions** (p < {cfg.alpha}), {len(names)} different motions "
-            f"({', '.join(names)}); command and outcome names agree for {agree} of {len(acts)}; "
-            f"mean cell purity {sum(a.purity for a in acts) / len(acts):.0%}.",
+            f"**{len(acts)} significant wheels actions** (p < {cfg.alpha}, correction {cfg.correction}), "
+            f"{len(names)} different motions ({', '.join(names)}); "
+            f"{sum(head.survives_holm)} survive Holm and {sum(head.survives_bh)} BH across the "
+            f"{len(result.tested)} tested centroids. Against the world's true motion: mean experience purity "
+            f"{_mean(s.experience_purity for s in head.scores)}, mean recall {_mean(s.recall for s in head.scores)} "
+            f"(mean cell purity {sum(a.purity for a in acts) / len(acts):.0%}; command and outcome names agree "
+            f"for {agree} of {len(acts)}, by construction where the robot is not blocked).",
             "",
-            "| action (from commands) | outcome (from centroid) | centroid | p | D | experiences | cells |",
-            "|---|---|---|---|---|---|---|",
+            "| action (from commands) | outcome (from centroid) | centroid | p | D | experiences | experience purity "
+            "| recall | cell purity | Holm | BH | cells |",
+            "|---|---|---|---|---|---|---|---|---|---|---|---|",
         ]
-        for a in acts:
+        for a, sc, holm, bh in zip(acts, head.scores, head.survives_holm, head.survives_bh):
             cells = "; ".join(f"r {c.r[0]:g}..{c.r[1]:g}, l {c.l[0]:g}..{c.l[1]:g}" for c in a.cells)
             lines.append(
                 f"| {a.label} | {a.outcome_label} | C{a.centroid} | {a.p_value:.2g} | {a.D:.2f} "
-                f"| {a.n_experiences} | {cells} |"
+                f"| {a.n_experiences} | {_mean([sc.experience_purity])} | {_mean([sc.recall])} | {a.purity:.0%} "
+                f"| {'yes' if holm else 'no'} | {'yes' if bh else 'no'} | {cells} |"
             )
     else:
         lines.append("**No significant discrete action** at these settings.")
-    lines += ["", "## Centroids (distinctive outcomes per controller)", ""]
     ct = result.centroid_tests
-    lines.append("| centroid | outcome | " + " | ".join(ct.controllers) + " |")
-    lines.append("|---|---|" + "---|" * len(ct.controllers))
+    lines += [
+        "",
+        f"{level} Centroids (distinctive outcomes per controller)",
+        "",
+        "Signs of both centroid tests: G = the window-level G-test, rand = the experience-level randomization "
+        f"test; p of the {cfg.test} test, the one that screens ({cfg.screen}).",
+        "",
+        "| centroid | outcome | " + " | ".join(ct.controllers) + " |",
+        "|---|---|" + "---|" * len(ct.controllers),
+    ]
     for c, label in enumerate(result.outcome_labels):
-        cells = [f"{result.signs[i, c]} (p = {ct.p[i, c]:.2g})" for i in range(len(ct.controllers))]
-        lines.append(f"| C{c} | {label} | " + " | ".join(cells) + " |")
+        signs = [_sign_cell(result, i, c) for i in range(len(ct.controllers))]
+        lines.append(f"| C{c} | {label} | " + " | ".join(signs) + " |")
     if result.notes:
         lines += ["", "Notes:", *[f"- {n}" for n in result.notes]]
-    lines += ["", "![Figure 1](figure1.png)", "", "![Figure 2](figure2.png)", ""]
+    lines += ["", f"![Figure 1]({figures}figure1.png)", "", f"![Figure 2]({figures}figure2.png)", ""]
+    return lines
+
+
+def summary_markdown(result: Result, es: ExperienceSet) -> str:
+    """A short readable report of ``result`` (one method)."""
+    return "\n".join([f"# Discrete actions found: {result.config.method_label} method", "", *_body(result, es)])
+
+
+def _sentence(text: str) -> str:
+    return text[:1].upper() + text[1:]  # not str.capitalize, which would write g-test and kl
+
+
+def both_markdown(results: dict[str, Result], es: ExperienceSet) -> str:
+    """The report of ``--method both``: the paper's method first, as the reproduction, and the
+    all-centroids method beside it as a labelled extension, with the reason (``EXTENSION_REASON``).
+    ``results`` maps each name of ``METHODS`` to its result; each one's files are in DIR/NAME/."""
+    from .outcomes import min_runs
+
+    missing = [m for m in METHODS if m not in results]
+    if missing:
+        raise DiscreteActionsError(f"results must have a result for every method {METHODS}, missing {missing}")
+    paper, ext = results["paper"], results["all-centroids"]
+    n_w = len(paper.wheels)
+    k_min = min_runs(n_w, es.n, paper.config.alpha, tails=2)
+    lines = [
+        "# Discrete actions found: the paper's method, and all centroids beside it",
+        "",
+        "## The reproduction: the paper's method",
+        "",
+        f"{_sentence(METHOD_TEXT['paper'])}; then the distinctive experiences and the KL test over the grid "
+        "(paper 2.2-2.4). Files in [paper/](paper/).",
+        "",
+        *_body(paper, es, "###", "paper/"),
+        "## Extension: all centroids (not in the paper)",
+        "",
+        f"{_sentence(METHOD_TEXT['all-centroids'])}. Why: "
+        + EXTENSION_REASON.format(
+            alpha=ext.config.alpha, n_w=n_w, n=es.n,
+            limit=f"for an outcome seen in fewer than {k_min} runs" if k_min else "for any outcome",
+        )  # fmt: skip
+        + " Files in [all-centroids/](all-centroids/).",
+        "",
+        *_body(ext, es, "###", "all-centroids/"),
+    ]
     return "\n".join(lines)
 
 
@@ -161,10 +287,21 @@ def write(result: Result, es: ExperienceSet, out: Path, data: str | None = None)
     from . import figures
 
     out.mkdir(parents=True, exist_ok=True)
-    paths = [write_text(out / "actions.json", json.dumps(to_dict(result, data), indent=2) + "\n")]
+    paths = [write_text(out / "actions.json", json.dumps(to_dict(result, es, data), indent=2, allow_nan=False) + "\n")]
     for name, fig in (("figure1.png", figures.figure1(result, es)), ("figure2.png", figures.figure2(result))):
         save_figure(fig, out / name)
         plt.close(fig)
         paths.append(out / name)
     paths.append(write_text(out / "summary.md", summary_markdown(result, es)))
+    return paths
+
+
+def write_both(results: dict[str, Result], es: ExperienceSet, out: Path, data: str | None = None) -> list[Path]:
+    """``--method both``: each method's four files in ``out``/NAME/ (``write``) and one
+    ``out``/summary.md with the paper's method first (``both_markdown``)."""
+    text = both_markdown(results, es)  # checks results before anything is written
+    paths = []
+    for name in METHODS:
+        paths += write(results[name], es, out / name, data)
+    paths.append(write_text(out / "summary.md", text))
     return paths

@@ -70,11 +70,10 @@ from pathlib import Path
 import numpy as np
 
 from .checks import DiscreteActionsError, check_choice, check_float, check_int
-from .config import CORRECTIONS, ENGINES  # no numerical library: `sweep --help` stays fast
+from .config import CORRECTIONS, ENGINES, METHODS  # no numerical library: `sweep --help` stays fast
 from .files import write_text
 
 SCHEMA = "discrete-actions/sweep/1"
-METHODS = ("paper", "all-centroids")
 BACKENDS = ("loky", "dask")
 TEST_HOOK = "DISCRETE_ACTIONS_SWEEP_TEST"
 INSTALL_HINT = "pip install 'discrete-actions[sweep]' (or: pip install 'dask[distributed]')"
@@ -226,16 +225,14 @@ def _durations(text, flag: str = "--durations") -> tuple[float, float]:
 
 # -- the sweep's settings, its tasks and rows ---------------------------------------------------
 def method_fields(method: str) -> dict[str, str]:
-    """The ``Config`` fields of a ``--method`` value: the one place that maps them.
+    """The ``Config`` fields of a ``--method`` value: ``Config.method`` itself, which fixes the
+    test and the screen (``config.METHOD_FIELDS``, docs/method.md "Two methods").
 
     ``paper``: the paper's screen, a window-level G-test and only the controller's ``+``
     centroids. ``all-centroids``: the package's default, the experience-level randomization
-    test and every centroid (docs/method.md says why).
+    test and every centroid.
     """
-    method = check_choice("--method", method, METHODS)
-    if method == "paper":
-        return {"test": "gtest", "screen": "significant"}
-    return {"test": "randomization", "screen": "all"}
+    return {"method": check_choice("--method", method, METHODS)}
 
 
 @dataclass(frozen=True)

@@ -190,3 +190,34 @@ def survivors(p_values: np.ndarray, alpha: float = 0.01) -> Survivors:
     if p.ndim != 1 or np.any((p <= 0) | (p > 1)):
         raise DiscreteActionsError(f"p_values must be a 1-d array of p-values in (0, 1], got {p!r}")
     return Survivors(holm=adjust(p, "holm") < alpha, bh=adjust(p, "bh") < alpha)
+
+
+@dataclass(frozen=True)
+class Headline:
+    """What the headline says of each action of a result beyond its own test (METHOD 6, 8):
+    its scores against the world's truth and whether its KL test survives each correction
+    across the tested centroids. ``scores`` and the two flags are in ``result.actions`` order."""
+
+    scores: tuple[ActionScore, ...]
+    survives_holm: tuple[bool, ...]
+    survives_bh: tuple[bool, ...]
+
+
+def headline(result: Result, es: ExperienceSet) -> Headline:
+    """Score every action of ``result`` (found on ``es``) against the true motion of the runs,
+    and say whether it survives Holm and BH across ``result.tested`` at ``config.alpha``.
+
+    Computed from the result and the data, never cached with the pipeline: the truth is the
+    simulator's, the method never sees it.
+    """
+    truth = true_motion_names(es)
+    scores = tuple(score_action(a, result, es, truth) for a in result.actions)
+    tested = result.tested
+    if not tested:
+        return Headline(scores, (), ())
+    # Raw p of each tested centroid's D (the action's own p_value is after config.correction).
+    surv = survivors(np.array([result.tests[c].p_value for c in tested]), result.config.alpha)
+    where = {c: i for i, c in enumerate(tested)}
+    holm = tuple(bool(surv.holm[where[a.centroid]]) for a in result.actions)
+    bh = tuple(bool(surv.bh[where[a.centroid]]) for a in result.actions)
+    return Headline(scores, holm, bh)

@@ -36,6 +36,7 @@ from . import dtw, figures, plots, report, settings, simulation
 from . import lsequences as lseq
 from .actions import CORRECTIONS
 from .checks import DiscreteActionsError
+from .config import band_label
 from .experiences import ExperienceSet
 from .outcomes import TESTS
 from .pipeline import Config, Pipeline, Result
@@ -43,6 +44,7 @@ from .robot import MAX_WHEEL_SPEED, Simulator
 
 ALPHAS = (0.001, 0.005, 0.01, 0.02, 0.05, 0.1)
 EXPERIENCE_ALPHAS = (0.001, 0.01, 0.05, 0.1, 0.2)
+# The dropdown's short labels; config.band_label is what a printed configuration says.
 BANDS = (("full DTW", None), ("0 (Euclidean)", 0), ("1", 1), ("2", 2), ("5", 5), ("10", 10))
 WIDE = {"description_width": "initial"}
 
@@ -102,6 +104,11 @@ def control(field: str, value: object) -> widgets.ValueWidget:
     if not allowed(value):
         raise DiscreteActionsError(f"{field} = {value!r} is outside what the panel offers")
     return make(value)
+
+
+def _setting(cfg: Config, field: str) -> str:
+    """``field = value`` as a reader should see it (the DTW band says what ran)."""
+    return f"DTW = {band_label(cfg.band)}" if field == "band" else f"{field} = {getattr(cfg, field)}"
 
 
 # -- panels ----------------------------------------------------------------------------------
@@ -272,7 +279,7 @@ class MethodPanel(Panel):
         except DiscreteActionsError as e:
             self.say(str(e), ok=False)
             return self.settings_path
-        shown = ", ".join(f"{f} = {getattr(self.config, f)}" for f in self.fields)
+        shown = ", ".join(_setting(self.config, f) for f in self.fields)
         self.say(f"saved to {path} ({shown}); the next notebook's panel starts from these settings")
         return path
 
@@ -365,7 +372,8 @@ def alphabet_panel(
             _show(figures.centroids(result), out=pictures)
             drawn[0] = result.alphabet
         _show(figures.token_strip(result, panel.pipe.es, panel.values["experience"]))
-        return f"L = {result.config.L}, k = {result.config.k}: inertia {result.alphabet.inertia:.1f}"
+        cfg = result.config
+        return f"L = {cfg.L}, k = {cfg.k}, {band_label(cfg.band)}: inertia {result.alphabet.inertia:.1f}"
 
     panel = MethodPanel(pipe, ("L", "k"), view, settings_path, extra_controls=extra)
     panel.children = (*panel.children[:-1], pictures, panel.children[-1])

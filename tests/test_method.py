@@ -212,8 +212,8 @@ def test_cache_recomputes_only_what_changed(planted):
 def test_same_seed_same_result(planted, tmp_path):
     from discrete_actions import report
 
-    a = report.to_dict(Pipeline(planted.es).run(CHEAP))
-    b = report.to_dict(Pipeline(planted.es).run(CHEAP))
+    a = report.to_dict(Pipeline(planted.es).run(CHEAP), planted.es)
+    b = report.to_dict(Pipeline(planted.es).run(CHEAP), planted.es)
     assert json.dumps(a) == json.dumps(b)
 
 

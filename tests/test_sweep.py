@@ -5,7 +5,6 @@ tasks), M = 200, R = 200, one parameter shuffle and both methods (4 rows per tas
 """
 
 import csv
-import importlib.util
 import json
 import os
 import shutil
@@ -96,8 +95,14 @@ def test_rows_are_the_pipeline_run_directly(reference):
 
 
 def test_method_values_map_to_the_configs():
-    assert sw.method_fields("paper") == {"test": "gtest", "screen": "significant"}
-    assert sw.method_fields("all-centroids") == {"test": "randomization", "screen": "all"}
+    from discrete_actions.config import Config
+
+    assert sw.method_fields("paper") == {"method": "paper"}
+    paper, every = (Config(**sw.method_fields(m)) for m in ("paper", "all-centroids"))
+    assert (paper.test, paper.screen) == ("gtest", "significant")
+    assert (every.test, every.screen) == ("randomization", "all")
+    with pytest.raises(DiscreteActionsError, match="--method"):
+        sw.method_fields("both")
     from discrete_actions import actions, alphabet
 
     assert sw.ENGINES == alphabet.ENGINES and sw.CORRECTIONS == actions.CORRECTIONS
@@ -146,7 +151,6 @@ def test_a_finished_sweep_computes_nothing_again(reference):
     assert (out / "results.csv").read_bytes() == expected
 
 
-@pytest.mark.xfail(importlib.util.find_spec("discrete_actions.truth") is None, reason="needs truth.py", strict=True)
 def test_rows_with_actions_have_world_truth_scores(reference):
     rows = [r for r in read_csv(reference[0] / "results.csv") if int(r["actions"]) > 0]
     assert rows
