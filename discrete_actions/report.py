@@ -150,19 +150,19 @@ def _sign_cell(result: Result, i: int, c: int) -> str:
 
 
 def outcome_table(result: Result) -> str:
-    """Per controller (rows) and centroid (columns): the signs of both centroid tests (G-test
-    and randomization) and the p-value of the configured one, as plain text."""
+    """Per controller (rows) and centroid (columns): the signs of both centroid tests, the
+    randomization test's / the G-test's, and the p-value of the configured one, as plain text."""
     ct = result.centroid_tests
     k = ct.p.shape[1]
-    width = 24 if result.sign_tests else 14
+    both = [t for t in TESTS if t in result.sign_tests]
     lines = [
-        f"signs: G = window-level G-test, rand = experience-level randomization test; "
-        f"p of the {result.config.test} test (the one that screens)",
-        f"{'':11s}" + "".join(f"{'C' + str(c):>{width}s}" for c in range(k)),
+        f"signs: {' / '.join(both)} test (p of the {result.config.test} test, the one that screens)",
+        f"{'':11s}" + "".join(f"{'C' + str(c):>14s}" for c in range(k)),
     ]
     for i, name in enumerate(ct.controllers):
-        lines.append(f"{name:11s}" + "".join(_sign_cell(result, i, c).rjust(width) for c in range(k)))
-    lines.append(f"{'outcome':11s}" + "".join(f"{lab:>{width}s}" for lab in result.outcome_labels))
+        signs = ["/".join(str(result.signs_of(t)[i, c]) for t in both) or str(result.signs[i, c]) for c in range(k)]
+        lines.append(f"{name:11s}" + "".join(f"{signs[c]} ({ct.p[i, c]:.2g})".rjust(14) for c in range(k)))
+    lines.append(f"{'outcome':11s}" + "".join(f"{lab:>14s}" for lab in result.outcome_labels))
     return "\n".join(lines)
 
 

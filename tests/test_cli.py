@@ -84,11 +84,15 @@ def test_reproduce_writes_everything_and_is_deterministic(planted_file, tmp_path
         res = run("reproduce", "--data", str(planted_file), *CHEAP, "--out", str(tmp_path / name))
         assert res.returncode == 0, res.stderr
         outs.append(tmp_path / name)
-    for f in ("actions.json", "figure1.png", "figure2.png", "summary.md"):
-        assert (outs[0] / f).stat().st_size > 0
-    assert (outs[0] / "actions.json").read_bytes() == (outs[1] / "actions.json").read_bytes()
-    doc = json.loads((outs[0] / "actions.json").read_text())
-    assert doc["config"]["k"] == 4 and doc["config"]["band"] == 3
+    # the default is --method both: one folder per method and one summary, the paper's first
+    both = (outs[0] / "summary.md").read_text()
+    assert both.index("The reproduction: the paper's method") < both.index("Extension")
+    for method in ("paper", "all-centroids"):
+        for f in ("actions.json", "figure1.png", "figure2.png", "summary.md"):
+            assert (outs[0] / method / f).stat().st_size > 0
+        assert (outs[0] / method / "actions.json").read_bytes() == (outs[1] / method / "actions.json").read_bytes()
+    doc = json.loads((outs[0] / "all-centroids" / "actions.json").read_text())
+    assert doc["config"]["k"] == 4 and doc["config"]["band"] == 3 and doc["config"]["method"] == "all-centroids"
     assert len(doc["centroids"]) == 4
     assert {"wheels", "null", "open_space"} <= set(doc["centroids"][0])
     assert doc["actions"], "the planted regions should be found"
@@ -97,7 +101,7 @@ def test_reproduce_writes_everything_and_is_deterministic(planted_file, tmp_path
         assert 0 < a["p_value"] < 0.01
         for c in a["cells"]:
             assert len(c["r"]) == 2 and len(c["l"]) == 2 and 0 < c["p_value"] <= 1
-    assert "significant wheels actions" in (outs[0] / "summary.md").read_text()
+    assert "significant wheels actions" in (outs[0] / "all-centroids" / "summary.md").read_text()
 
 
 @pytest.mark.parametrize(
@@ -115,4 +119,4 @@ def test_reproduce_bad_input(planted_file, tmp_path, args, needle):
     res = run("reproduce", "--data", str(planted_file), *CHEAP, *args, "--out", str(tmp_path / "o"))
     assert res.returncode != 0
     assert "Traceback" not in res.stderr and needle in res.stderr
-    assert not (tmp_path / "o" / "actions.json").exists()
+    assert not (tmp_path / "o").exists()

@@ -87,7 +87,8 @@ def test_window_is_the_scaled_tile(pipe):
 def test_text_reports(pipe):
     res = pipe.run(CHEAP)
     table = report.outcome_table(res).splitlines()
-    assert len(table) == 2 + len(res.centroid_tests.controllers) and table[-1].split()[1:] == res.outcome_labels
+    # a legend line, the header, one row per controller, the outcome names
+    assert len(table) == 3 + len(res.centroid_tests.controllers) and table[-1].split()[1:] == res.outcome_labels
     line = report.actions_line(res)
     assert line.startswith(f"{len(res.actions)} action") and all(a.label in line for a in res.actions)
     none = pipe.run(CHEAP.replace(alpha=1e-9))
