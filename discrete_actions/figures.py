@@ -22,6 +22,7 @@ from collections.abc import Sequence
 import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.patches import Rectangle
+from matplotlib.ticker import MaxNLocator
 
 from .config import band_label
 from .experiences import ExperienceSet
@@ -381,6 +382,9 @@ def sweep_distributions(rows: Sequence, shuffle: int = 0) -> plt.Figure:
         ax.grid(axis="x", color="#eeeeee", zorder=0)
         if field in ("experience_purity", "recall"):
             ax.set_xlim(-0.05, 1.05)
+        else:  # counts: whole numbers from 0
+            ax.xaxis.set_major_locator(MaxNLocator(integer=True))
+            ax.set_xlim(left=-0.5)
     seeds = len({r.data_seed for r in mine})
     what = "real data" if shuffle == 0 else f"shuffle {shuffle}"
     fig.suptitle(f"The methods over {seeds} data seeds ({what}; bar: median)", fontsize=10)

@@ -19,6 +19,12 @@ Stages and the fields they depend on:
 | grid tests, per centroid | 2.4 | + grid, randomizations |
 | their null draws, shared | 2.4 | seed, randomizations |
 | actions (``actions.select_actions``, not cached: it is quick) | 2.4 | + alpha, correction |
+
+``Config.method`` is no stage's key: a method acts only through the test and the screen it sets
+(``config.METHOD_FIELDS``), so the two methods share every cached stage but the centroid test.
+``run`` computes both centroid tests (``Result.sign_tests``: the report shows both signs). The
+scores against the world's truth are not computed here (``truth.headline``, called by
+``report``): they need the simulator's pose, which the method never sees.
 """
 
 from __future__ import annotations

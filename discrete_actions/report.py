@@ -156,7 +156,7 @@ def outcome_table(result: Result) -> str:
     k = ct.p.shape[1]
     both = [t for t in TESTS if t in result.sign_tests]
     lines = [
-        f"signs: {' / '.join(both)} test (p of the {result.config.test} test, the one that screens)",
+        f"signs: {' / '.join(both)} test; p of the configured test ({result.config.test})",
         f"{'':11s}" + "".join(f"{'C' + str(c):>14s}" for c in range(k)),
     ]
     for i, name in enumerate(ct.controllers):
@@ -215,7 +215,7 @@ def _body(result: Result, es: ExperienceSet, level: str = "##", figures: str = "
         f"{level} Centroids (distinctive outcomes per controller)",
         "",
         "Signs of both centroid tests: G = the window-level G-test, rand = the experience-level randomization "
-        f"test; p of the {cfg.test} test, the one that screens ({cfg.screen}).",
+        f"test; p of the configured test ({cfg.test}; screen: {cfg.screen}).",
         "",
         "| centroid | outcome | " + " | ".join(ct.controllers) + " |",
         "|---|---|" + "---|" * len(ct.controllers),

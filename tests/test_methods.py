@@ -180,3 +180,37 @@ def test_headline_matches_survivors_and_score_action():
 def test_both_markdown_needs_both_methods():
     with pytest.raises(DiscreteActionsError, match="every method"):
         report.both_markdown({}, planted_set(seed=2))
+
+
+@pytest.mark.parametrize("band, text", [(None, "full DTW"), (0, "Euclidean (band 0)"), (3, "Sakoe-Chiba band 3")])
+def test_the_dtw_figure_says_what_ran(band, text):
+    import matplotlib.pyplot as plt
+
+    from discrete_actions import figures
+
+    x = np.random.default_rng(0).normal(size=(20, 5))
+    fig = figures.dtw_alignment(x, np.roll(x, 2, axis=0), band)
+    assert any(text in ax.get_title() for ax in fig.axes)
+    plt.close(fig)
+
+
+def test_sweep_distributions_puts_the_paper_first_and_skips_missing_scores():
+    from types import SimpleNamespace
+
+    import matplotlib.pyplot as plt
+
+    from discrete_actions import figures
+
+    rows = [
+        SimpleNamespace(data_seed=s, shuffle=0, method=m, actions=a, names=a, experience_purity=p, recall=p)
+        for s, m, a, p in [(1, "all-centroids", 7, 0.8), (1, "paper", 5, 0.9), (2, "paper", 0, None),
+                           (2, "all-centroids", 1, 1.0)]
+    ] + [SimpleNamespace(data_seed=1, shuffle=1, method="paper", actions=9, names=9, experience_purity=0.0, recall=0.0)]
+    fig = figures.sweep_distributions(rows)
+    first = fig.axes[0]
+    assert [t.get_text() for t in first.get_yticklabels()] == ["paper", "all-centroids"]
+    points = first.collections[0].get_offsets()  # the paper's actions on the real data only
+    assert sorted(points[:, 0]) == [0, 5]
+    purity = fig.axes[2].collections[0].get_offsets()  # the None score is left out
+    assert list(purity[:, 0]) == [0.9]
+    plt.close(fig)
