@@ -51,7 +51,7 @@ _CONFIG_HELP = {
     "L": (int, "L-sequence length in samples (100 samples = 1 s)"),
     "M": (int, "L-sequences sampled for clustering"),
     "k": (int, "number of centroids"),
-    "band": (_band, "Sakoe-Chiba radius, or 'none' for full DTW"),
+    "band": (_band, "Sakoe-Chiba radius (0: Euclidean), or 'none' for full DTW"),
     "engine": (str, "DTW engine (numba is fast, tslearn the reference)"),
     "grid": (int, "grid cells per axis"),
     "alpha": (float, "significance level"),
