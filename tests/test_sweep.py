@@ -22,11 +22,13 @@ from discrete_actions import sweep as sw
 from discrete_actions.checks import DiscreteActionsError
 from discrete_actions.cli import main as cli_main
 
-CHEAP = dict(k=[4, 5], M=200, randomizations=200, wheels=24, null=4, open_space=4, durations=(10, 10), shuffles=1,
-             method=["paper", "all-centroids"])  # fmt: skip
-CLI_CHEAP = ["--seeds", "1-2", "--k", "4,5", "--M", "200", "--randomizations", "200", "--wheels", "24", "--null", "4",
-             "--open-space", "4", "--durations", "10,10", "--shuffles", "1", "--method", "paper,all-centroids",
-             "--no-progress"]  # fmt: skip
+# grid 3: with 24 wheels runs a 6 x 6 grid holds under one run per cell, and no cell can reach
+# p < 0.01 (measured: no action anywhere on the regenerated data); 3 x 3 finds some on every task.
+CHEAP = dict(k=[4, 5], M=200, randomizations=200, grid=3, wheels=24, null=4, open_space=4, durations=(10, 10),
+             shuffles=1, method=["paper", "all-centroids"])  # fmt: skip
+CLI_CHEAP = ["--seeds", "1-2", "--k", "4,5", "--M", "200", "--randomizations", "200", "--grid", "3", "--wheels", "24",
+             "--null", "4", "--open-space", "4", "--durations", "10,10", "--shuffles", "1", "--method",
+             "paper,all-centroids", "--no-progress"]  # fmt: skip
 N_TASKS = 4
 
 
@@ -84,7 +86,7 @@ def test_rows_are_the_pipeline_run_directly(reference):
     for r in rows:
         if r["data_seed"] != "1" or r["k"] != "4":
             continue
-        cfg = Config(M=200, k=4, randomizations=200, seed=0, **sw.method_fields(r["method"]))
+        cfg = Config(M=200, k=4, grid=3, randomizations=200, seed=0, **sw.method_fields(r["method"]))
         res = (pipe if r["shuffle"] == "0" else shuffled).run(cfg)
         assert int(r["actions"]) == len(res.actions)
         assert json.loads(r["p_values"]) == [a.p_value for a in res.actions]
