@@ -5,7 +5,6 @@ tasks), M = 200, R = 200, one parameter shuffle and both methods (4 rows per tas
 """
 
 import csv
-import importlib.util
 import json
 import os
 import shutil
@@ -23,11 +22,13 @@ from discrete_actions import sweep as sw
 from discrete_actions.checks import DiscreteActionsError
 from discrete_actions.cli import main as cli_main
 
-CHEAP = dict(k=[4, 5], M=200, randomizations=200, wheels=24, null=4, open_space=4, durations=(10, 10), shuffles=1,
-             method=["paper", "all-centroids"])  # fmt: skip
-CLI_CHEAP = ["--seeds", "1-2", "--k", "4,5", "--M", "200", "--randomizations", "200", "--wheels", "24", "--null", "4",
-             "--open-space", "4", "--durations", "10,10", "--shuffles", "1", "--method", "paper,all-centroids",
-             "--no-progress"]  # fmt: skip
+# grid 3: with 24 wheels runs a 6 x 6 grid holds under one run per cell, and no cell can reach
+# p < 0.01 (measured: no action anywhere on the regenerated data); 3 x 3 finds some on every task.
+CHEAP = dict(k=[4, 5], M=200, randomizations=200, grid=3, wheels=24, null=4, open_space=4, durations=(10, 10),
+             shuffles=1, method=["paper", "all-centroids"])  # fmt: skip
+CLI_CHEAP = ["--seeds", "1-2", "--k", "4,5", "--M", "200", "--randomizations", "200", "--grid", "3", "--wheels", "24",
+             "--null", "4", "--open-space", "4", "--durations", "10,10", "--shuffles", "1", "--method",
+             "paper,all-centroids", "--no-progress"]  # fmt: skip
 N_TASKS = 4
 
 
@@ -85,7 +86,7 @@ def test_rows_are_the_pipeline_run_directly(reference):
     for r in rows:
         if r["data_seed"] != "1" or r["k"] != "4":
             continue
-        cfg = Config(M=200, k=4, randomizations=200, seed=0, **sw.method_fields(r["method"]))
+        cfg = Config(M=200, k=4, grid=3, randomizations=200, seed=0, **sw.method_fields(r["method"]))
         res = (pipe if r["shuffle"] == "0" else shuffled).run(cfg)
         assert int(r["actions"]) == len(res.actions)
         assert json.loads(r["p_values"]) == [a.p_value for a in res.actions]
@@ -96,8 +97,14 @@ def test_rows_are_the_pipeline_run_directly(reference):
 
 
 def test_method_values_map_to_the_configs():
-    assert sw.method_fields("paper") == {"test": "gtest", "screen": "significant"}
-    assert sw.method_fields("all-centroids") == {"test": "randomization", "screen": "all"}
+    from discrete_actions.config import Config
+
+    assert sw.method_fields("paper") == {"method": "paper"}
+    paper, every = (Config(**sw.method_fields(m)) for m in ("paper", "all-centroids"))
+    assert (paper.test, paper.screen) == ("gtest", "significant")
+    assert (every.test, every.screen) == ("randomization", "all")
+    with pytest.raises(DiscreteActionsError, match="--method"):
+        sw.method_fields("both")
     from discrete_actions import actions, alphabet
 
     assert sw.ENGINES == alphabet.ENGINES and sw.CORRECTIONS == actions.CORRECTIONS
@@ -146,7 +153,6 @@ def test_a_finished_sweep_computes_nothing_again(reference):
     assert (out / "results.csv").read_bytes() == expected
 
 
-@pytest.mark.xfail(importlib.util.find_spec("discrete_actions.truth") is None, reason="needs truth.py", strict=True)
 def test_rows_with_actions_have_world_truth_scores(reference):
     rows = [r for r in read_csv(reference[0] / "results.csv") if int(r["actions"]) > 0]
     assert rows
