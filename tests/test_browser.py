@@ -27,6 +27,7 @@ import pytest
 
 from discrete_actions import report, simulation, widgets
 from discrete_actions.experiences import load_shipped
+from discrete_actions.naming import name_command
 from discrete_actions.pipeline import Config, Pipeline
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -246,7 +247,11 @@ def test_robot_panel_follows_the_wheel_speeds(lab, browser):
 def test_dtw_panel_follows_the_band(lab, browser):
     url, _ = lab
     es = load_shipped()
-    local = widgets.dtw_panel(es, experience=10, other=17)  # the same panel, in this process
+    forward, backward = (  # as notebook 03 chooses them: the first wheels runs with these names
+        next(int(i) for i in es.indices("wheels") if name_command(*es.params[i]) == name)
+        for name in ("forward", "backward")
+    )
+    local = widgets.dtw_panel(es, experience=forward, other=backward)  # the same panel, in this process
 
     def expected(**values) -> str:
         local.set_values(**values)
