@@ -27,14 +27,16 @@ def main() -> None:
     ap.add_argument("--repeat", type=int, default=3)
     args = ap.parse_args()
 
-    best = float("inf")
+    best = best_cpu = float("inf")
     for _ in range(args.repeat):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         es = collect(seed=0)
-        best = min(best, time.perf_counter() - t0)
+        best, best_cpu = min(best, time.perf_counter() - t0), min(best_cpu, time.process_time() - c0)
     robot_s = float(es.durations.sum())
     print(f"default set: {es.n} experiences, {robot_s:.0f} s of robot time, sonar recorded")
     print(f"collect(seed=0): {best:.2f} s (best of {args.repeat}) = {robot_s / best:.0f}x real time")
+    # On a shared machine the wall time counts the other jobs too; the CPU time is this process's.
+    print(f"  CPU time: {best_cpu:.2f} s = {robot_s / best_cpu:.0f}x real time per CPU second")
 
     sim = Simulator(seed=0)
     n = 5000

@@ -2,7 +2,7 @@
 
     python benchmarks/bench_widgets.py
 
-Builds every panel of notebooks 01-08 in one process on the shipped data, as a kernel that ran
+Builds every panel of notebooks 01-09 in one process on the shipped data, as a kernel that ran
 the whole course would, then changes each control and prints how long the panel took to
 compute and draw, including the PNG rendering the panel does itself (the same work as in a
 notebook). Ends with the process's peak memory. Goals in issue 5
@@ -24,9 +24,10 @@ def main() -> None:
 
     matplotlib.use("Agg")
 
-    from discrete_actions import widgets
+    from discrete_actions import planning, widgets
     from discrete_actions.experiences import load_shipped
-    from discrete_actions.pipeline import Pipeline
+    from discrete_actions.naming import name_command
+    from discrete_actions.pipeline import Config, Pipeline
 
     es = load_shipped()
     pipe = Pipeline(es)
@@ -49,7 +50,11 @@ def main() -> None:
     change("01 robot", p, "r 150 -> 200", r=200.0)
     p = build("02 experiences", lambda: widgets.experience_panel(es))
     change("02 experiences", p, "experience 0 -> 10", experience=10)
-    p = build("03 DTW", lambda: widgets.dtw_panel(es, 10, 17))
+    forward, backward = (  # as notebook 03 chooses them
+        next(int(i) for i in es.indices("wheels") if name_command(*es.params[i]) == name)
+        for name in ("forward", "backward")
+    )
+    p = build("03 DTW", lambda: widgets.dtw_panel(es, forward, backward))
     change("03 DTW", p, "band full -> 5", band=5)
     change("03 DTW", p, "delay 10 -> 20", delay=20)
     p = build("04 alphabet", lambda: widgets.alphabet_panel(pipe, experience=10, settings_path=settings))
@@ -69,6 +74,13 @@ def main() -> None:
     change("07 Figure 2", p, "grid 8 -> 6 (cached)", grid=6)
     p = build("08 null data", lambda: widgets.null_panel(pipe, shuffles=20, settings_path=settings))
     change("08 null data", p, "alpha 0.01 -> 0.05", alpha=0.05)
+    task = planning.tasks(20, seed=0)[0]  # notebook 09's panel: its first task
+    action_sets = planning.action_sets(planning.learned_models(pipe, Config()))
+    p = build("09 planning", lambda: widgets.plan_panel(action_sets, task))
+    change("09 planning", p, "actions -> handcoded", action_set="handcoded")
+    change("09 planning", p, "actions -> random (drives the whole time limit)", action_set="random")
+    change("09 planning", p, "actions -> learned, goal x moved 1 m", action_set="learned",
+           x=round(task.goal[0] + (1.0 if task.goal[0] < 2.5 else -1.0), 1))  # fmt: skip
 
     print("| panel | change | seconds |")
     print("|---|---|---|")
