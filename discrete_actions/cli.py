@@ -155,6 +155,9 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    from .files import exit_on_sigterm
+
+    exit_on_sigterm()  # SIGTERM cleans up like Ctrl-C: exit 143, no partial file (data/README.md)
     args = build_parser().parse_args(argv)
     try:
         if args.command == "simulate":
@@ -179,14 +182,20 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)
         return 130
+    except SystemExit as e:
+        if e.code == 143:
+            print("terminated", file=sys.stderr)
+        raise
     raise AssertionError(args.command)  # pragma: no cover -- argparse rejects the rest
 
 
 def _simulate(args: argparse.Namespace) -> int:
-    from .experiences import check_out_path, collect, save
+    from .checks import check_int
+    from .experiences import MAX_SEED, check_out_path, collect, save
     from .report import describe
 
     out = check_out_path(args.out, "--out")  # before the simulation, not after it
+    check_int("--seed", args.seed, 0, MAX_SEED)  # the file stores it as int64
     t0 = time.perf_counter()
     es = collect(seed=args.seed, n_wheels=args.wheels, n_null=args.null, n_open_space=args.open_space)
     save(es, out)
@@ -209,7 +218,6 @@ def _summary(args: argparse.Namespace) -> int:
 
 
 def _plan(args: argparse.Namespace) -> int:
-    from pathlib import Path
 
     import matplotlib
 
@@ -217,15 +225,14 @@ def _plan(args: argparse.Namespace) -> int:
 
     from . import planning
     from .checks import check_float, check_int
+    from .files import check_out_dir
     from .pipeline import Pipeline
 
     trials = check_int("--trials", args.trials, 1, 10_000)
     limit = planning.TIME_LIMIT
     if args.time_limit is not None:
         limit = check_float("--time-limit", args.time_limit, 1.0, 3600.0)
-    out = Path(args.out)
-    if out.exists() and not out.is_dir():  # before the trials, not after them
-        raise DiscreteActionsError(f"--out {args.out!r} exists and is not a directory")
+    out = check_out_dir(args.out, "--out")  # before the trials, not after them
     t0 = time.perf_counter()
     pipe = Pipeline(_data(args.data))
     learned = planning.learned_models(pipe)
@@ -267,16 +274,14 @@ def _reproduce(args: argparse.Namespace) -> int:
     import matplotlib
 
     matplotlib.use("Agg")
-    from pathlib import Path
 
     from . import report
+    from .files import check_out_dir
     from .pipeline import Pipeline
 
     methods = _methods(args)  # a flag conflict is an error before any work
     cfg = _config(args)
-    out = Path(args.out)
-    if out.exists() and not out.is_dir():
-        raise DiscreteActionsError(f"--out {args.out!r} exists and is not a directory")
+    out = check_out_dir(args.out, "--out")  # before the work, not after it
     t0 = time.perf_counter()
     es = _data(args.data)
     pipe = Pipeline(es)

@@ -427,24 +427,24 @@ def write(
 ) -> list[Path]:
     """Write what the ``plan`` command reports into the folder ``out`` (created if needed):
     plan.json (how the ``trials`` were made and run, and the ``summary`` table of ``results``),
-    models.json (the ``learned`` models) and plan.png (the first tasks' paths). Every file is
-    written atomically."""
+    models.json (the ``learned`` models) and plan.png (the first tasks' paths), as one set
+    (``files.write_set``: whole, with MANIFEST.json last, or not at all)."""
     import matplotlib.pyplot as plt
 
     from . import plots
-    from .files import write_text
-    from .report import save_figure
+    from .files import write_set
+    from .report import png_bytes
 
     out = Path(out)
     if out.exists() and not out.is_dir():
         raise DiscreteActionsError(f"out {str(out)!r} exists and is not a directory")
-    out.mkdir(parents=True, exist_ok=True)
     doc = {"trials": len(trials), "seed": seed, "time_limit": time_limit, "goal_radius": radius, "step": step,
            "data": data, "results": summary(results)}  # fmt: skip
-    paths = [write_text(out / "plan.json", json.dumps(doc, indent=2) + "\n")]
-    paths.append(write_text(out / "models.json", models_to_json(learned)))
     fig = plots.planned_paths(trials, results)
-    save_figure(fig, out / "plan.png")
+    files = {
+        "plan.json": (json.dumps(doc, indent=2) + "\n").encode(),
+        "models.json": models_to_json(learned).encode(),
+        "plan.png": png_bytes(fig),
+    }
     plt.close(fig)
-    paths.append(out / "plan.png")
-    return paths
+    return write_set(out, files, info={"command": "plan", "data": data})

@@ -16,7 +16,7 @@ import numpy as np
 from .checks import DiscreteActionsError
 from .config import METHOD_TEXT, METHODS, TESTS, Config, band_label
 from .experiences import ExperienceSet
-from .files import atomic_write, write_text
+from .files import atomic_write, write_set
 from .pipeline import Result
 
 
@@ -273,27 +273,34 @@ def both_markdown(results: dict[str, Result], es: ExperienceSet) -> str:
     return "\n".join(lines)
 
 
-def save_figure(fig, path: Path) -> None:
+def png_bytes(fig) -> bytes:
+    """``fig`` as the PNG the package writes (110 dpi, tight box)."""
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=110, bbox_inches="tight")
+    return buf.getvalue()
+
+
+def save_figure(fig, path: Path) -> None:
     with atomic_write(path) as f:
-        f.write(buf.getvalue())
+        f.write(png_bytes(fig))
 
 
 def write(result: Result, es: ExperienceSet, out: Path, data: str | None = None) -> list[Path]:
-    """Write actions.json, figure1.png, figure2.png and summary.md into ``out``."""
+    """Write actions.json, figure1.png, figure2.png and summary.md into ``out`` as one set
+    (``files.write_set``): they appear together, with MANIFEST.json last, or not at all, and an
+    older complete set survives a failed run (data/README.md, "The file contract")."""
     import matplotlib.pyplot as plt
 
     from . import figures
 
-    out.mkdir(parents=True, exist_ok=True)
-    paths = [write_text(out / "actions.json", json.dumps(to_dict(result, es, data), indent=2, allow_nan=False) + "\n")]
+    files: dict[str, bytes] = {
+        "actions.json": (json.dumps(to_dict(result, es, data), indent=2, allow_nan=False) + "\n").encode()
+    }
     for name, fig in (("figure1.png", figures.figure1(result, es)), ("figure2.png", figures.figure2(result))):
-        save_figure(fig, out / name)
+        files[name] = png_bytes(fig)
         plt.close(fig)
-        paths.append(out / name)
-    paths.append(write_text(out / "summary.md", summary_markdown(result, es)))
-    return paths
+    files["summary.md"] = summary_markdown(result, es).encode()
+    return write_set(out, files, info={"command": "reproduce", "method": result.config.method, "data": data})
 
 
 def write_both(results: dict[str, Result], es: ExperienceSet, out: Path, data: str | None = None) -> list[Path]:
@@ -303,5 +310,6 @@ def write_both(results: dict[str, Result], es: ExperienceSet, out: Path, data: s
     paths = []
     for name in METHODS:
         paths += write(results[name], es, out / name, data)
-    paths.append(write_text(out / "summary.md", text))
+    info = {"command": "reproduce", "method": "both", "data": data}
+    paths += write_set(out, {"summary.md": text.encode()}, info=info)
     return paths

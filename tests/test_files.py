@@ -302,7 +302,6 @@ def test_a_read_only_folder_as_an_unprivileged_user(shared):
 
 
 # -- the command line -------------------------------------------------------------------------
-CLI_WIRED = "exit_on_sigterm" in __import__("inspect").getsource(__import__("discrete_actions.cli").cli)
 SIMULATE = ["simulate", "--wheels", "1", "--null", "0", "--open-space", "0", "--out"]
 
 
@@ -336,7 +335,6 @@ def test_sigterm_during_simulates_save_exits_143_and_leaves_nothing(tmp_path):
     assert list(tmp_path.iterdir()) == []
 
 
-@pytest.mark.xfail(not CLI_WIRED, reason="cli.main does not call files.exit_on_sigterm yet", strict=True)
 def test_python_m_discrete_actions_exits_143_on_sigterm(tmp_path):
     p = paused_cli([*SIMULATE, str(tmp_path / "e.npz")], wrapper=False)
     p.send_signal(signal.SIGTERM)

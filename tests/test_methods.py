@@ -12,6 +12,7 @@ from discrete_actions import report, truth
 from discrete_actions.checks import DiscreteActionsError
 from discrete_actions.cli import main
 from discrete_actions.config import METHOD_FIELDS, METHODS, Config, band_label
+from discrete_actions.files import read_set
 
 sys.path.insert(0, str(Path(__file__).parent))
 from planted import planted_set  # noqa: E402
@@ -125,7 +126,9 @@ def test_summary_reports_the_truth_scores_and_both_signs(both):
 def test_single_method_writes_todays_layout(planted_file, tmp_path, capsys):
     out = tmp_path / "p"
     assert main(["reproduce", "--data", str(planted_file), *CHEAP_ARGS, "--method", "paper", "--out", str(out)]) == 0
-    assert sorted(p.name for p in out.iterdir()) == ["actions.json", "figure1.png", "figure2.png", "summary.md"]
+    four = ["actions.json", "figure1.png", "figure2.png", "summary.md"]
+    assert sorted(p.name for p in out.iterdir()) == sorted([".MANIFEST.json.lock", "MANIFEST.json", *four])
+    assert sorted(read_set(out)["files"]) == four  # a complete set: the manifest names the four files
     doc = json.loads((out / "actions.json").read_text())
     cfg = doc["config"]
     assert (cfg["method"], cfg["test"], cfg["screen"]) == ("paper", "gtest", "significant")
