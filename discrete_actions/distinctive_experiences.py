@@ -13,8 +13,9 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import stats
 
+# scipy.stats is imported inside the functions that use it: at module level it was two thirds
+# of `import discrete_actions.pipeline` (0.95 s -> 0.37 s).
 from .checks import check_alpha
 
 
@@ -47,5 +48,6 @@ def select(n: np.ndarray, experience_alpha: float = 0.05) -> Distinctive:
     density = n.sum(axis=0) / n.sum()  # population density of each centroid
     per_exp = n.sum(axis=1, keepdims=True)
     # P(X >= x), X ~ Binomial(windows of the run, density): sf(x - 1).
+    from scipy import stats
     p = stats.binom.sf(n - 1, per_exp, density[None, :])
     return Distinctive(p=np.clip(p, np.finfo(float).tiny, 1.0), experience_alpha=experience_alpha)

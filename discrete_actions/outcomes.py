@@ -28,8 +28,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import stats
 
+# scipy.stats is imported inside the functions that use it: at module level it was two thirds
+# of `import discrete_actions.pipeline` (0.95 s -> 0.37 s).
 from .checks import TIE_TOL, Seed, check_alpha, check_choice, check_int, check_random_state
 from .config import TESTS
 from .controllers import CONTROLLERS
@@ -134,6 +135,8 @@ def _gtest(member: np.ndarray, n: np.ndarray) -> np.ndarray:
     inside = n[member].sum(axis=0)
     outside = n[~member].sum(axis=0)
     p = np.ones(n.shape[1])
+    from scipy import stats
+
     for j in range(n.shape[1]):
         table = np.array([[inside[j], inside.sum() - inside[j]], [outside[j], outside.sum() - outside[j]]])
         if np.all(table.sum(axis=0) > 0) and np.all(table.sum(axis=1) > 0):
@@ -186,6 +189,7 @@ def best_p_value(K: int, n_P: int, n: int) -> float:
     n = check_int("n", n, 1)
     n_P = check_int("n_P", n_P, 1, n)
     K = check_int("K", K, 1, n_P)
+    from scipy import stats
     return float(stats.hypergeom(M=n, n=n_P, N=K).pmf(K))
 
 
@@ -201,6 +205,7 @@ def min_runs(n_P: int, n: int, alpha: float = 0.01, tails: int = 1) -> int | Non
     alpha = check_alpha(alpha)
     tails = check_int("tails", tails, 1, 2)
     K = np.arange(1, n_P + 1)
+    from scipy import stats
     best = tails * stats.hypergeom(M=n, n=n_P, N=K).pmf(K)
     hits = np.flatnonzero(best < alpha)
     return int(K[hits[0]]) if hits.size else None
