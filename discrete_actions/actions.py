@@ -154,6 +154,7 @@ def test_action(
         exceed_cells += np.sum(draws >= n_c - TIE_TOL, axis=0)
     p = (1 + np.sum(null_D >= D - TIE_TOL)) / (1 + R)
     from scipy import stats
+
     cell_p = np.where(N_c > 0, stats.hypergeom(M=N, n=N_c, N=m).sf(n_c - 1), 1.0)
     cell_p_perm = np.where(N_c > 0, (1 + exceed_cells) / (1 + R), 1.0)
     return ActionTest(centroid, m, n_c, N_c, D, float(p), null_D, np.clip(cell_p, 0.0, 1.0), cell_p_perm)
@@ -167,6 +168,7 @@ def adjust(p: np.ndarray, correction: str = "none") -> np.ndarray:
         return p.copy()
     if correction == "bh":
         from scipy import stats
+
         return stats.false_discovery_control(p, method="bh")
     order = np.argsort(p)
     scaled = np.maximum.accumulate((p.size - np.arange(p.size)) * p[order])

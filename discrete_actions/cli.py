@@ -296,8 +296,10 @@ def _reproduce(args: argparse.Namespace) -> int:
         results = {m: pipe.run(cfg.replace(method=m)) for m in methods}
         report.write_both(results, es, out, data=data)
         print(report.both_markdown(results, es))
-        wrote = (f"{out}/summary.md and, for each of {', '.join(methods)}, {out}/METHOD/actions.json, "
-                 "figure1.png, figure2.png, summary.md")
+        wrote = (
+            f"{out}/summary.md and, for each of {', '.join(methods)}, {out}/METHOD/actions.json, "
+            "figure1.png, figure2.png, summary.md"
+        )
     total = time.perf_counter() - t0
     split = ", ".join(f"{k} {v:.1f} s" for k, v in pipe.timings.items())
     print(f"reproduce took {total:.1f} s ({split}); wrote {wrote}")

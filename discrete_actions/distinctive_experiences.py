@@ -49,5 +49,6 @@ def select(n: np.ndarray, experience_alpha: float = 0.05) -> Distinctive:
     per_exp = n.sum(axis=1, keepdims=True)
     # P(X >= x), X ~ Binomial(windows of the run, density): sf(x - 1).
     from scipy import stats
+
     p = stats.binom.sf(n - 1, per_exp, density[None, :])
     return Distinctive(p=np.clip(p, np.finfo(float).tiny, 1.0), experience_alpha=experience_alpha)

@@ -236,9 +236,7 @@ def token_strip(result: Result, es: ExperienceSet, i: int) -> plt.Figure:
     stride = result.config.stride or L
     mine = result.window_labels[result.window_owner == i]
     t = np.arange(len(e.samples)) * es.dt
-    fig, (top, strip) = plt.subplots(
-        2, 1, figsize=(9, 3.6), dpi=80, sharex=True, gridspec_kw={"height_ratios": [3, 1]}
-    )
+    fig, (top, strip) = plt.subplots(2, 1, figsize=(9, 3.6), dpi=80, sharex=True, gridspec_kw={"height_ratios": [3, 1]})
     top.plot(t, e.samples[:, 3], color="#0072B2", lw=1, label="translational (mm/s)")
     top.plot(t, e.samples[:, 4], color="#D55E00", lw=1, label="rotational (deg/s)")
     top.axhline(0, color="#cccccc", lw=0.6)

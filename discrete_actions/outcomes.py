@@ -190,6 +190,7 @@ def best_p_value(K: int, n_P: int, n: int) -> float:
     n_P = check_int("n_P", n_P, 1, n)
     K = check_int("K", K, 1, n_P)
     from scipy import stats
+
     return float(stats.hypergeom(M=n, n=n_P, N=K).pmf(K))
 
 
@@ -206,6 +207,7 @@ def min_runs(n_P: int, n: int, alpha: float = 0.01, tails: int = 1) -> int | Non
     tails = check_int("tails", tails, 1, 2)
     K = np.arange(1, n_P + 1)
     from scipy import stats
+
     best = tails * stats.hypergeom(M=n, n=n_P, N=K).pmf(K)
     hits = np.flatnonzero(best < alpha)
     return int(K[hits[0]]) if hits.size else None

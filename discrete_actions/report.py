@@ -263,7 +263,9 @@ def both_markdown(results: dict[str, Result], es: ExperienceSet) -> str:
         "",
         f"{_sentence(METHOD_TEXT['all-centroids'])}. Why: "
         + EXTENSION_REASON.format(
-            alpha=ext.config.alpha, n_w=n_w, n=es.n,
+            alpha=ext.config.alpha,
+            n_w=n_w,
+            n=es.n,
             limit=f"for an outcome seen in fewer than {k_min} runs" if k_min else "for any outcome",
         )  # fmt: skip
         + " Files in [all-centroids/](all-centroids/).",

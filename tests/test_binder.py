@@ -66,4 +66,3 @@ def test_binder_installs_the_package_from_the_repository_then_runs_postbuild(doc
     assert copy < env < post
     workdir = [line.strip() for line in lines[:env] if line.startswith("WORKDIR ")]
     assert workdir and workdir[-1] == "WORKDIR ${REPO_DIR}"  # where `-e .` resolves
-

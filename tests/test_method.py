@@ -243,8 +243,13 @@ def test_data_dependent_checks(planted):
         planted.run(CHEAP.replace(k=301))
     es = planted.es
     no_wheels = es.__class__(
-        **(es.__dict__ | {"controller": np.where(es.controller == "wheels", "null", es.controller),
-                          "params": np.full_like(es.params, np.nan)})  # null runs have no parameters
+        **(
+            es.__dict__
+            | {
+                "controller": np.where(es.controller == "wheels", "null", es.controller),
+                "params": np.full_like(es.params, np.nan),
+            }
+        )  # null runs have no parameters
     )
     with pytest.raises(DiscreteActionsError, match="no wheels experiences"):
         Pipeline(no_wheels)

@@ -206,8 +206,12 @@ def test_sweep_distributions_puts_the_paper_first_and_skips_missing_scores():
 
     rows = [
         SimpleNamespace(data_seed=s, shuffle=0, method=m, actions=a, names=a, experience_purity=p, recall=p)
-        for s, m, a, p in [(1, "all-centroids", 7, 0.8), (1, "paper", 5, 0.9), (2, "paper", 0, None),
-                           (2, "all-centroids", 1, 1.0)]
+        for s, m, a, p in [
+            (1, "all-centroids", 7, 0.8),
+            (1, "paper", 5, 0.9),
+            (2, "paper", 0, None),
+            (2, "all-centroids", 1, 1.0),
+        ]
     ] + [SimpleNamespace(data_seed=1, shuffle=1, method="paper", actions=9, names=9, experience_purity=0.0, recall=0.0)]
     fig = figures.sweep_distributions(rows)
     first = fig.axes[0]

@@ -42,14 +42,26 @@ FACTS = [
     ("the DTW engines", r"\(\s*\"numba\",\s*\"tslearn\"\s*\)", "config.py", NOTEBOOKS),
     ("the randomization tie tolerance", r"TIE_TOL\s*=", "checks.py", ()),
     ("the significance-level check", r"check_float\([^)\n]*alpha", "checks.py", ()),
-    ("the still-speed threshold, 40 mm/s", r"(?<![\w.])40\.0(?![\w.])", "naming.py",
-     (("control.py", "open_space_swing"),)),  # the control's speed swing, another fact  # fmt: skip
+    (
+        "the still-speed threshold, 40 mm/s",
+        r"(?<![\w.])40\.0(?![\w.])",
+        "naming.py",
+        (("control.py", "open_space_swing"),),
+    ),  # the control's speed swing, another fact  # fmt: skip
     ("the pen size, 5 m", r"\"size\",\s*5(\.0)?\b|\bsize: float = 5(\.0)?\b", "world.py", ()),
     # Planning geometry: the goal disc, the step, the time limit, the reachable goal centres.
-    ("the goal radius, 0.3 m", r"(radius|goal_radius\")\W[^\n=:]*[=:]\s*0\.3\b|Circle\([^)\n]*\b0\.3\b", "planning.py",
-     ()),  # fmt: skip
-    ("the planning step, 1 s", r"\bstep: float = 1\.0\b|\"step\":\s*1\.0\b", "planning.py",
-     (("widgets.py", "def slider("),)),  # a slider's step  # fmt: skip
+    (
+        "the goal radius, 0.3 m",
+        r"(radius|goal_radius\")\W[^\n=:]*[=:]\s*0\.3\b|Circle\([^)\n]*\b0\.3\b",
+        "planning.py",
+        (),
+    ),  # fmt: skip
+    (
+        "the planning step, 1 s",
+        r"\bstep: float = 1\.0\b|\"step\":\s*1\.0\b",
+        "planning.py",
+        (("widgets.py", "def slider("),),
+    ),  # a slider's step  # fmt: skip
     ("the trial time limit, 60 s", r"time_limit\W[^\n=:]*[=:]\s*60(\.0)?\b|default=60(\.0)?\b", "planning.py", ()),
     ("the reachable goal centres", r"0\.7,\s*4\.3", "planning.py", ()),
 ]
