@@ -11,9 +11,11 @@ from __future__ import annotations
 
 from dataclasses import asdict, dataclass
 
-from .checks import check_alpha, check_choice, check_int
+from .checks import DiscreteActionsError, check_alpha, check_choice, check_int
 
 ENGINES = ("numba", "tslearn")  # numba: discrete_actions.dtw; tslearn: the reference
+FEATURES = "features"  # not DTW: k-means on window summary features (baselines.py, issue 15)
+ALPHABET_ENGINES = ENGINES + (FEATURES,)
 TESTS = ("randomization", "gtest")
 CORRECTIONS = ("none", "holm", "bh")
 SCREENS = ("all", "positive", "significant")
@@ -29,7 +31,7 @@ class Config:
     band: int | None = None
     stride: int | None = None  # None: L, non-overlapping windows
     max_iter: int = 10
-    engine: str = "numba"  # DTW engine: numba (fast) or tslearn (the reference)
+    engine: str = "numba"  # DTW engine: numba (fast) or tslearn (the reference); or features (baselines.py)
     test: str = "randomization"
     screen: str = "all"  # which centroids go on to the parameter analysis (docs/method.md)
     alpha: float = 0.01
@@ -48,7 +50,9 @@ class Config:
         if self.stride is not None:
             check_int("stride", self.stride, 1, self.L)
         check_int("max_iter", self.max_iter, 1, 1000)
-        check_choice("engine", self.engine, ENGINES)
+        check_choice("engine", self.engine, ALPHABET_ENGINES)
+        if self.engine == FEATURES and self.band is not None:
+            raise DiscreteActionsError(f"band must be None with engine {FEATURES!r} (no DTW), got {self.band}")
         check_choice("test", self.test, TESTS)
         check_choice("screen", self.screen, SCREENS)
         check_alpha(self.alpha, "alpha")

@@ -228,13 +228,20 @@ def smooth_set(
         "package_version": __version__,
         "interventions": [],
     }
+    offsets = np.concatenate([[0], np.cumsum(lengths)]).astype(np.int64)
     kwargs = {}
-    if "contact" in {f.name for f in fields(ExperienceSet)}:  # schema 2 records contact; here: never
-        kwargs["contact"] = np.zeros(total, dtype=bool)
+    if "contact" in {f.name for f in fields(ExperienceSet)}:  # schema 2: every truth field, or none
+        kwargs = {
+            "contact": np.zeros(total, dtype=bool),  # no world, so never
+            "command": cmd.astype(np.float64),
+            "start_pose": pose[offsets[:-1]].astype(np.float64),  # the first tick's pose: no world to start in
+            "start_sonar": np.full((len(names), spec.n_sonars), spec.sonar_range),
+            "pen_seed": np.full(len(names), seed, dtype=np.int64),  # no pen: the control's own seed
+        }
     return ExperienceSet(
         controller=names.astype("<U10"),
         params=params,
-        offsets=np.concatenate([[0], np.cumsum(lengths)]).astype(np.int64),
+        offsets=offsets,
         samples=samples,
         sonar=np.full((total, spec.n_sonars), spec.sonar_range),
         pose=pose,

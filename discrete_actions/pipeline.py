@@ -31,11 +31,12 @@ import numpy as np
 
 from . import actions as act
 from . import alphabet as alph
+from . import baselines
 from . import distinctive_experiences as dexp
 from . import lsequences as lseq
 from . import naming, outcomes
 from .checks import DiscreteActionsError, Seed, check_choice, check_int, check_random_state
-from .config import SCREENS, Config
+from .config import FEATURES, SCREENS, Config
 from .experiences import PARAM_RANGE, ExperienceSet
 from .lsequences import Sequences
 
@@ -186,6 +187,8 @@ class Pipeline:
         """The k centroids of a DTW k-means clustering of the L-sequences (paper 2.2)."""
 
         def compute():
+            if cfg.engine == FEATURES:  # the summary-feature baseline (issue 15), not DTW
+                return baselines.fit_features(self.sequences(cfg).X, cfg.k, cfg.seed)
             return alph.fit(self.sequences(cfg).X, cfg.k, cfg.band, cfg.seed, cfg.max_iter, cfg.engine)
 
         return self._cached("alphabet", cfg, compute)
@@ -195,7 +198,9 @@ class Pipeline:
 
         def compute():
             windows, owner = lseq.tile(self.es, self.sequences(cfg).scaler, cfg.stride)
-            labels = alph.tokenize(windows, self.alphabet(cfg))
+            model = self.alphabet(cfg)
+            tokenize = baselines.tokenize_features if cfg.engine == FEATURES else alph.tokenize
+            labels = tokenize(windows, model)
             return Tokens(labels, owner, outcomes.counts(labels, owner, self.es.n, cfg.k))
 
         return self._cached("tokens", cfg, compute)

@@ -70,12 +70,13 @@ from pathlib import Path
 import numpy as np
 
 from .checks import DiscreteActionsError, check_choice, check_float, check_int
-from .config import CORRECTIONS, ENGINES  # no numerical library: `sweep --help` stays fast
+from .config import ALPHABET_ENGINES, CORRECTIONS, FEATURES  # no numerical library: `sweep --help` stays fast
 from .files import write_text
 
 SCHEMA = "discrete-actions/sweep/1"
 METHODS = ("paper", "all-centroids")
 BACKENDS = ("loky", "dask")
+DATA = ("simulated", "control")  # experiences.collect, or control.smooth_set (no regimes, issue 15)
 TEST_HOOK = "DISCRETE_ACTIONS_SWEEP_TEST"
 INSTALL_HINT = "pip install 'discrete-actions[sweep]' (or: pip install 'dask[distributed]')"
 SCHEDULER_TIMEOUT = 5.0  # seconds to reach a --scheduler before giving up
@@ -90,7 +91,7 @@ RESULT_COLUMNS: dict[str, str] = {
     "M": "L-sequences sampled for clustering",
     "k": "number of centroids",
     "band": "Sakoe-Chiba radius, or none (full DTW)",
-    "engine": "DTW engine",
+    "engine": "DTW engine (numba, tslearn), or features: the summary-feature baseline (baselines.py)",
     "method": "paper (G-test screen, + centroids) or all-centroids (randomization test, every centroid)",
     "grid": "grid cells per axis",
     "alpha": "significance level",
@@ -112,6 +113,8 @@ RESULT_COLUMNS: dict[str, str] = {
     "action's (truth.score_action); empty without actions",
     "recall": "mean over the actions of the share of that motion's experiences the action covers; empty "
     "without actions",
+    "cells": "real data only (empty on shuffles): the centroid of the action claiming each grid cell, or none "
+    "(stability.cell_map, JSON list)",
 }
 TIMING_COLUMNS: dict[str, str] = {
     "run": "which invocation of the command computed it (1, 2, ... on resumes)",
@@ -283,6 +286,7 @@ class Sweep:
     null: int = 12
     open_space: int = 12
     durations: tuple[float, float] = (10.0, 20.0)
+    data: str = "simulated"
 
     def __post_init__(self) -> None:
         # Normalise (lists from a notebook, strings from the CLI) and check, naming the flag.
@@ -295,7 +299,7 @@ class Sweep:
         set_(self, "M", _ints(self.M, "--M", 1, 10_000_000))
         set_(self, "k", _ints(self.k, "--k", 1, 10_000))
         set_(self, "band", _bands(self.band))
-        set_(self, "engine", _choices(self.engine, "--engine", ENGINES))
+        set_(self, "engine", _choices(self.engine, "--engine", ALPHABET_ENGINES))
         set_(self, "grid", _ints(self.grid, "--grid", 1, 50))
         set_(self, "correction", _choices(self.correction, "--correction", CORRECTIONS))
         set_(self, "alpha", _floats(self.alpha, "--alpha"))
@@ -304,6 +308,9 @@ class Sweep:
         set_(self, "null", check_int("--null", self.null, 0, 100_000))
         set_(self, "open_space", check_int("--open-space", self.open_space, 0, 100_000))
         set_(self, "durations", _durations(self.durations))
+        set_(self, "data", check_choice("--data", self.data, DATA))
+        if FEATURES in self.engine and self.band != (None,):
+            raise DiscreteActionsError(f"--engine {FEATURES} has no DTW band: sweep it with --band none only")
         for b in self.band:
             if b is not None and b > min(self.L) - 1:
                 raise DiscreteActionsError(f"--band {b} must be at most L - 1 = {min(self.L) - 1} (--L {min(self.L)})")
@@ -326,7 +333,7 @@ class Sweep:
 
     def data_settings(self) -> dict:
         """What a data set depends on besides its seed."""
-        return {k: self.settings()[k] for k in ("wheels", "null", "open_space", "durations")}
+        return {k: self.settings()[k] for k in ("wheels", "null", "open_space", "durations", "data")}
 
 
 @dataclass(frozen=True)
@@ -359,6 +366,7 @@ class Row:
     bh: int
     experience_purity: float | None
     recall: float | None
+    cells: tuple[str, ...] | None = None
 
     def sort_key(self) -> tuple:
         return (self.data_seed, self.L, self.M, self.k, -1 if self.band is None else self.band, self.engine,
@@ -370,7 +378,8 @@ class Row:
 
     @classmethod
     def from_json(cls, d: dict) -> Row:
-        return cls(**(d | {"labels": tuple(d["labels"]), "p_values": tuple(d["p_values"])}))
+        cells = None if d.get("cells") is None else tuple(d["cells"])
+        return cls(**(d | {"labels": tuple(d["labels"]), "p_values": tuple(d["p_values"]), "cells": cells}))
 
 
 assert tuple(f.name for f in fields(Row)) == tuple(RESULT_COLUMNS)  # one list of columns
@@ -401,6 +410,11 @@ def simulate(sweep: Sweep, data_seed: int):
     """Data seed ``data_seed``'s experience set at the sweep's sizes."""
     from .experiences import collect
 
+    if sweep.data == "control":
+        from .control import smooth_set
+
+        return smooth_set(data_seed, n_wheels=sweep.wheels, n_null=sweep.null, n_open_space=sweep.open_space,
+                          duration_range=sweep.durations)  # fmt: skip
     return collect(data_seed, n_wheels=sweep.wheels, n_null=sweep.null, n_open_space=sweep.open_space,
                    duration_range=sweep.durations)  # fmt: skip
 
@@ -451,6 +465,7 @@ def evaluate(sweep: Sweep, task: Task, es) -> tuple[list[Row], dict[str, float]]
     """Every row of ``task`` on the experience set ``es``, and the seconds per pipeline stage."""
     from .actions import adjust
     from .pipeline import Config, Pipeline
+    from .stability import cell_map
 
     evaluations = sweep.evaluations()
     # Room for every grid test of the task (k centroids x grids) so that no evaluation evicts
@@ -481,6 +496,7 @@ def evaluate(sweep: Sweep, task: Task, es) -> tuple[list[Row], dict[str, float]]
                 actions=len(acts), names=len({a.label for a in acts}), labels=tuple(a.label for a in acts),
                 p_values=tuple(float(a.p_value) for a in acts), holm=int(np.sum(adjust(raw, "holm") < alpha)),
                 bh=int(np.sum(adjust(raw, "bh") < alpha)), experience_purity=purity, recall=recall,
+                cells=tuple(str(c) for c in cell_map(result)) if shuffle == 0 else None,
             ))  # fmt: skip
     # with_params shares the timings dict, so these cover every shuffle
     return rows, {stage: round(base.timings.get(stage, 0.0), 4) for stage in STAGES}
@@ -1136,7 +1152,7 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     a("--L", default="50", help="L-sequence lengths (default 50)")
     a("--M", default="2400", help="L-sequences sampled for clustering (default 2400)")
     a("--band", default="none", help="Sakoe-Chiba radii, or none for full DTW (default none)")
-    a("--engine", default="numba", help="DTW engines: numba and/or tslearn (default numba)")
+    a("--engine", default="numba", help="DTW engines numba, tslearn and/or features (the summary-feature baseline; --band none) (default numba)")
     a("--grid", default="6", help="grid cells per axis (default 6)")
     a("--correction", default="none", help="none, holm and/or bh (default none)")
     a("--alpha", default="0.01", help="significance levels (default 0.01)")
@@ -1145,6 +1161,7 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     a("--null", default="12", help="null runs per simulated set (default 12)")
     a("--open-space", default="12", help="open-space runs per simulated set (default 12)")
     a("--durations", default="10,20", help="LOW,HIGH seconds of a run, within 10,20 (default 10,20)")
+    a("--data", default="simulated", help="simulated (experiences.collect) or control (control.smooth_set)")
     a("--out", required=True, help="DIR: the sweep's folder (created; the same command resumes it)")
     a("--backend", default=None, help="loky (default) or dask")
     a("--scheduler", default=None, help="ADDRESS of a running Dask scheduler, e.g. tcp://host:8786")
@@ -1171,6 +1188,7 @@ def from_args(args: argparse.Namespace) -> tuple[Sweep, Backend]:
         alpha=args.alpha, randomizations=_int_arg("--randomizations", args.randomizations, 1, 10_000_000),
         wheels=_int_arg("--wheels", args.wheels, 1, 100_000), null=_int_arg("--null", args.null, 0, 100_000),
         open_space=_int_arg("--open-space", args.open_space, 0, 100_000), durations=args.durations,
+        data=args.data,
     )  # fmt: skip
     workers = None if args.workers is None else _int_arg("--workers", args.workers, 1, 4096)
     name = args.backend or ("dask" if args.scheduler else "loky")
