@@ -5,7 +5,7 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed-stamp
 
-.PHONY: reproduce test lint lab notebooks benchmark data clean screenshots
+.PHONY: reproduce test lint lab notebooks benchmark data clean screenshots study
 
 $(STAMP): pyproject.toml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -43,6 +43,18 @@ screenshots: $(STAMP)
 # Regenerate the shipped experience set (tests/test_data.py checks it matches).
 data: $(STAMP)
 	$(PY) -m discrete_actions simulate --seed 0 --out data/experiences.npz
+
+# The study of issue 15 (discrete_actions/study.py): its sweeps into $(STUDY_DIR) (resumable),
+# then docs/study.md and docs/img/study_*.png from the results committed beside the page.
+STUDY_DIR ?= study-out
+STUDY_SEEDS ?= 0-19
+STUDY_CONTROL_SEEDS ?= 0-9
+STUDY_WORKERS ?= 2
+study: $(STAMP)
+	$(PY) -m discrete_actions.study run --seeds $(STUDY_SEEDS) --control-seeds $(STUDY_CONTROL_SEEDS) --workers $(STUDY_WORKERS) --out $(STUDY_DIR)
+	mkdir -p docs/study
+	cp $(STUDY_DIR)/results.csv $(STUDY_DIR)/study.json docs/study/
+	$(PY) -m discrete_actions.study report --results docs/study/results.csv --out docs/study.md --img docs/img
 
 clean:
 	rm -rf $(VENV) results .pytest_cache

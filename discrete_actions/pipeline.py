@@ -31,10 +31,9 @@ import numpy as np
 
 from . import actions as act
 from . import alphabet as alph
-from . import baselines
+from . import baselines, naming, outcomes
 from . import distinctive_experiences as dexp
 from . import lsequences as lseq
-from . import naming, outcomes
 from .checks import DiscreteActionsError, Seed, check_choice, check_int, check_random_state
 from .config import FEATURES, SCREENS, Config
 from .experiences import PARAM_RANGE, ExperienceSet

@@ -1152,7 +1152,8 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     a("--L", default="50", help="L-sequence lengths (default 50)")
     a("--M", default="2400", help="L-sequences sampled for clustering (default 2400)")
     a("--band", default="none", help="Sakoe-Chiba radii, or none for full DTW (default none)")
-    a("--engine", default="numba", help="DTW engines numba, tslearn and/or features (the summary-feature baseline; --band none) (default numba)")
+    a("--engine", default="numba", help="DTW engines numba, tslearn; or features, the summary-feature "
+      "baseline (--band none) (default numba)")
     a("--grid", default="6", help="grid cells per axis (default 6)")
     a("--correction", default="none", help="none, holm and/or bh (default none)")
     a("--alpha", default="0.01", help="significance levels (default 0.01)")

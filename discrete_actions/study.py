@@ -1,0 +1,652 @@
+"""The study of issue 15: what the method finds, and what it cannot tell, over many data seeds.
+
+    python -m discrete_actions.study run --seeds 0-19 --control-seeds 0-9 --out study-out --workers 2
+    python -m discrete_actions.study report --results study-out/results.csv --out docs/study.md
+
+(``make study`` runs both and copies the results beside the page.)
+
+**Design: factors one at a time around the defaults** (L = 50, M = 2400, k = 8, full DTW, G = 6,
+alpha = 0.01, Config.seed 0), for both methods (``paper`` and ``all-centroids``, the sweep's
+``--method``). Each *part* below is one ``sweep.run`` into ``DIR/<part>``; the study merges
+their results.csv into ``DIR/results.csv`` with the part and the data kind in front:
+
+| part | data | varies | what it answers |
+|---|---|---|---|
+| default | simulated | G in {4, 6, 8}; corrections none, holm, bh; 20 shuffles | defaults, G, false actions |
+| band | simulated | band in {5, 0} | the metric: DTW with a band, Euclidean |
+| features | simulated | the summary-feature baseline (``baselines.py``) | does the time series matter |
+| k | simulated | k in {4, 6, 10, 12}, DTW and features | the count against k; ARI across k |
+| L | simulated | L in {25, 100} | the window length |
+| seed-S | simulated | Config.seed S in 1..4, DTW and features | ARI across clustering seeds |
+| control-k | control | k in {4, 6, 8, 10, 12}, DTW and features | what the methods return without regimes |
+| control-seed-S | control | Config.seed S in 1..4, DTW and features | the control's ARI across seeds |
+
+The parts on one kind of data share its simulated sets (hard links into each part's
+``data/``), so every set is simulated once. Everything is resumable: the same command computes
+only what is missing.
+
+**Discreteness criteria, written before measuring** (kept from ``benchmarks/study_preview.py``,
+whose measurement was on data since regenerated; the ARI is ``stability.map_ari`` of the
+cell -> action maps, ``by="centroid"``, every cell; "real" and "control" are medians over the
+data seeds of the mean over pairs):
+
+(a) seed stability: real ARI across the 5 clustering seeds (k = 8) >= 0.5 and >= control + 0.2;
+(b) k stability: real ARI across k in {6, 8, 12} >= control + 0.2;
+(c) the count does not follow k: the least-squares slope of the median number of actions on k
+    in {4, ..., 12} (real data) <= half the control's slope and <= 0.35 actions per unit of k;
+    if the control's own slope is below 0.35, (c) cannot discriminate and is reported as
+    uninformative.
+
+All that apply must hold to call the actions discrete; judged for full DTW, per method.
+
+**The rule for choosing k (issue 15, 5c), also written before measuring:** for each k in
+{4, ..., 12}, its neighbour agreement is the median over the data seeds of the mean ARI of its
+map with the maps of the k levels next to it. The rule picks the k with the highest neighbour
+agreement; the default k = 8 is kept unless the winner beats it by more than 0.2 (the margin
+above): only that would be overwhelming evidence.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import io
+import json
+import math
+import os
+import subprocess
+import sys
+import time
+from collections.abc import Iterable, Sequence
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from . import __version__
+from .checks import DiscreteActionsError, check_int
+from .files import write_text
+
+STUDY_SCHEMA = "discrete-actions/study/1"
+METHODS = ("paper", "all-centroids")
+CORRECTIONS = ("none", "holm", "bh")
+DEFAULTS = {"L": 50, "k": 8, "band": None, "engine": "numba", "grid": 6, "seed": 0, "correction": "none"}
+ENGINE_LEVELS = {"full DTW": ("numba", None), "band 5": ("numba", 5), "Euclidean (band 0)": ("numba", 0),
+                 "features": ("features", None)}  # fmt: skip
+MARGIN = 0.2  # ARI, criteria (a), (b) and the k rule
+ARI_FLOOR = 0.5  # (a)
+SLOPE_RATIO = 0.5  # (c)
+SLOPE_MAX = 0.35  # (c)
+STUDY_COLUMNS = ("part", "data")  # in front of the sweep's columns in the merged results.csv
+
+
+@dataclass(frozen=True)
+class Design:
+    """The study's design (module docstring); the cheap settings are for the CI version."""
+
+    seeds: tuple[int, ...]
+    control_seeds: tuple[int, ...]
+    shuffles: int = 20
+    ks: tuple[int, ...] = (4, 6, 8, 10, 12)
+    Ls: tuple[int, ...] = (25, 50, 100)
+    grids: tuple[int, ...] = (4, 6, 8)
+    cluster_seeds: tuple[int, ...] = (0, 1, 2, 3, 4)
+    ari_ks: tuple[int, ...] = (6, 8, 12)
+    bands: tuple[int, ...] = (5, 0)
+    M: int = 2400
+    randomizations: int = 5000
+    wheels: int = 96
+    null: int = 12
+    open_space: int = 12
+    durations: tuple[float, float] = (10.0, 20.0)
+
+    def __post_init__(self) -> None:
+        from .sweep import parse_seeds
+
+        object.__setattr__(self, "seeds", parse_seeds(self.seeds, "--seeds"))
+        object.__setattr__(self, "control_seeds", parse_seeds(self.control_seeds, "--control-seeds"))
+        check_int("--shuffles", self.shuffles, 1, 100_000)
+        for name in ("ks", "Ls", "grids", "cluster_seeds", "ari_ks", "bands"):
+            object.__setattr__(self, name, tuple(int(v) for v in getattr(self, name)))
+        for name, default in (("ks", 8), ("Ls", 50), ("grids", 6), ("cluster_seeds", 0)):
+            if default not in getattr(self, name):
+                raise DiscreteActionsError(f"{name} must contain the default {default}, got {getattr(self, name)}")
+        if not set(self.ari_ks) <= set(self.ks) or len(self.ari_ks) < 2:
+            raise DiscreteActionsError(f"ari_ks must be at least 2 of ks {self.ks}, got {self.ari_ks}")
+        if len(self.cluster_seeds) < 2:
+            raise DiscreteActionsError(f"cluster_seeds must hold at least 2 seeds, got {self.cluster_seeds}")
+
+    def common(self) -> dict:
+        return {"M": self.M, "randomizations": self.randomizations, "wheels": self.wheels, "null": self.null,
+                "open_space": self.open_space, "durations": self.durations, "method": list(METHODS)}  # fmt: skip
+
+    def parts(self) -> dict[str, dict]:
+        """Part name -> the ``sweep.run`` settings of that part (module docstring)."""
+        both = ["numba", "features"]
+        other_ks = [k for k in self.ks if k != 8]
+        other_seeds = [s for s in self.cluster_seeds if s != 0]
+        real = {"seeds": self.seeds, "data": "simulated"}
+        ctrl = {"seeds": self.control_seeds, "data": "control"}
+        # In order of need, so that an interrupted study has the most important parts first.
+        parts: dict[str, dict] = {
+            "default": real | {"grid": list(self.grids), "correction": list(CORRECTIONS), "shuffles": self.shuffles},
+            "features": real | {"engine": ["features"]},
+            "band": real | {"band": list(self.bands)},
+            "k": real | {"k": other_ks, "engine": both},
+            "control-k": ctrl | {"k": list(self.ks), "engine": both},
+        }
+        parts |= {f"seed-{s}": real | {"seed": s, "engine": both} for s in other_seeds}
+        parts |= {f"control-seed-{s}": ctrl | {"seed": s, "engine": both} for s in other_seeds}
+        if [v for v in self.Ls if v != 50]:
+            parts["L"] = real | {"L": [v for v in self.Ls if v != 50]}
+        return {name: self.common() | p for name, p in parts.items()}
+
+    def settings(self) -> dict:
+        return {k: list(v) if isinstance(v, tuple) else v for k, v in asdict(self).items()}
+
+
+# -- running ---------------------------------------------------------------------------------------
+def _share_data(src: Path, dst: Path) -> None:
+    """Hard-link (or copy) the simulated sets of one part into another's data folder."""
+    import shutil
+
+    for f in sorted((src / "data").glob("seed-*")):
+        target = dst / "data" / f.name
+        if not target.exists():
+            try:
+                os.link(f, target)
+            except OSError:
+                shutil.copy2(f, target)
+
+
+def _git_commit() -> str:
+    try:
+        out = subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True, timeout=10,
+                             cwd=Path(__file__).resolve().parent)  # fmt: skip
+        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], capture_output=True,
+                               text=True, timeout=10, cwd=Path(__file__).resolve().parent).stdout.strip()  # fmt: skip
+    except (OSError, subprocess.SubprocessError):
+        return "unknown"
+    commit = out.stdout.strip() or "unknown"
+    return commit + (" (with uncommitted changes)" if dirty else "")
+
+
+def run(design: Design, out: str | os.PathLike, workers: int | None = 2, progress: bool = True,
+        command: str = "") -> Path:  # fmt: skip
+    """Run every part of ``design`` into ``out``/<part>, then merge them into ``out``/results.csv.
+
+    Writes ``out``/study.json (the design, the command, the package version, the commit, the
+    wall time); returns the merged results.csv's path. Resumable: finished tasks are kept.
+    """
+    from . import sweep
+
+    root = Path(out)
+    root.mkdir(parents=True, exist_ok=True)
+    t0 = time.perf_counter()
+    first: dict[str, Path] = {}
+    for name, settings in design.parts().items():
+        part = root / name
+        sw = sweep.Sweep(**settings)
+        sweep.prepare(part, sw)
+        if settings["data"] in first:
+            _share_data(first[settings["data"]], part)
+        first.setdefault(settings["data"], part)
+        if progress:
+            print(f"study: part {name} ({len(sw.tasks())} tasks)", flush=True)
+        res = sweep.run(out=part, backend="loky", workers=workers, progress=progress, **settings)
+        if res.failures or res.done < res.tasks:
+            raise DiscreteActionsError(f"study part {name}: {len(res.failures)} failure(s), see {part}/failures.csv")
+    path = merge(design, root)
+    meta = {"schema": STUDY_SCHEMA, "design": design.settings(), "command": command, "version": __version__,
+            "commit": _git_commit(), "seconds": round(time.perf_counter() - t0, 1)}  # fmt: skip
+    old = _read_meta(root / "study.json")
+    if old is not None and old.get("design") == meta["design"]:  # a resume: the wall time adds up
+        meta["seconds"] = round(meta["seconds"] + float(old.get("seconds", 0.0)), 1)
+    write_text(root / "study.json", json.dumps(meta, indent=1) + "\n")
+    return path
+
+
+def _read_meta(path: Path) -> dict | None:
+    try:
+        return json.loads(path.read_text())
+    except (OSError, json.JSONDecodeError):
+        return None
+
+
+def merge(design: Design, root: str | os.PathLike) -> Path:
+    """Concatenate the parts' results.csv into ``root``/results.csv, part and data kind in front."""
+    root = Path(root)
+    header: list[str] | None = None
+    lines: list[list[str]] = []
+    for name, settings in design.parts().items():
+        with open(root / name / "results.csv", newline="") as f:
+            rows = list(csv.reader(f))
+        if header is None:
+            header = list(STUDY_COLUMNS) + rows[0]
+        elif list(STUDY_COLUMNS) + rows[0] != header:
+            raise DiscreteActionsError(f"study part {name}: its results.csv has other columns than the first part's")
+        lines += [[name, settings["data"]] + r for r in rows[1:]]
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(header or [])
+    w.writerows(lines)
+    return write_text(root / "results.csv", buf.getvalue())
+
+
+# -- reading ----------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class Row:
+    """One row of the merged results.csv, with the fields the report reads (typed)."""
+
+    part: str
+    data: str
+    data_seed: int
+    shuffle: int
+    L: int
+    k: int
+    band: int | None
+    engine: str
+    method: str
+    grid: int
+    correction: str
+    seed: int
+    actions: int
+    names: int
+    holm: int
+    bh: int
+    experience_purity: float | None
+    recall: float | None
+    cells: tuple[str, ...] | None = field(default=None, repr=False)
+
+    @property
+    def engine_level(self) -> str:
+        for name, (engine, band) in ENGINE_LEVELS.items():
+            if (engine, band) == (self.engine, self.band):
+                return name
+        return f"{self.engine}, band {self.band}"
+
+
+def read(path: str | os.PathLike) -> tuple[Row, ...]:
+    """The merged results.csv (``run``'s) as ``Row`` records."""
+    def opt_float(v: str) -> float | None:
+        return None if v == "" else float(v)
+
+    out = []
+    with open(path, newline="") as f:
+        for d in csv.DictReader(f):
+            out.append(Row(
+                part=d["part"], data=d["data"], data_seed=int(d["data_seed"]), shuffle=int(d["shuffle"]),
+                L=int(d["L"]), k=int(d["k"]), band=None if d["band"] == "none" else int(d["band"]),
+                engine=d["engine"], method=d["method"], grid=int(d["grid"]), correction=d["correction"],
+                seed=int(d["seed"]), actions=int(d["actions"]), names=int(d["names"]), holm=int(d["holm"]),
+                bh=int(d["bh"]), experience_purity=opt_float(d["experience_purity"]), recall=opt_float(d["recall"]),
+                cells=tuple(json.loads(d["cells"])) if d["cells"] else None,
+            ))  # fmt: skip
+    if not out:
+        raise DiscreteActionsError(f"{path}: no rows")
+    return tuple(out)
+
+
+# -- the numbers ------------------------------------------------------------------------------------
+ANY = object()  # a field left free in ``_at``
+
+
+def _at(rows: Iterable[Row], data: str = "simulated", **fixed) -> list[Row]:
+    """Rows of ``data`` (shuffle 0) at the defaults except ``fixed`` (``ANY``: that field free)."""
+    want = {f: v for f, v in (DEFAULTS | fixed).items() if v is not ANY}
+    return [r for r in rows if r.data == data and r.shuffle == 0
+            and all(getattr(r, f) == v for f, v in want.items())]  # fmt: skip
+
+
+def factor_levels(rows: Sequence[Row]) -> list[tuple[str, str, dict]]:
+    """(factor, level, the fields it fixes) for every level of the design found in ``rows``."""
+    out: list[tuple[str, str, dict]] = []
+    real = [r for r in rows if r.data == "simulated" and r.shuffle == 0]
+    for name, (engine, band) in ENGINE_LEVELS.items():
+        if any(r.engine == engine and r.band == band for r in real):
+            out.append(("engine/metric", name, {"engine": engine, "band": band}))
+    for f, label in (("k", "k"), ("L", "L"), ("grid", "G")):
+        for v in sorted({getattr(r, f) for r in real}):
+            out.append((label, str(v), {f: v}))
+    return out
+
+
+def _clean(values: Iterable[float | None]) -> list[float]:
+    return [float(v) for v in values if v is not None and not math.isnan(v)]
+
+
+def dist(values: Iterable[float | None], digits: int = 0) -> str:
+    """``median [min, max]`` of the values that exist; ``-`` if none."""
+    v = _clean(values)
+    if not v:
+        return "-"
+    f = (lambda x: f"{x:.{digits}f}") if digits else (lambda x: f"{x:g}")
+    return f"{f(float(np.median(v)))} [{f(min(v))}, {f(max(v))}]"
+
+
+def mean_pair_ari(maps: Sequence[Sequence[str]]) -> float:
+    """Mean adjusted Rand index over every pair of cell maps (``stability.map_ari``)."""
+    from .stability import map_ari
+
+    if len(maps) < 2:
+        raise DiscreteActionsError(f"maps must hold at least 2 cell maps, got {len(maps)}")
+    a = [np.asarray(m) for m in maps]
+    return float(np.mean([map_ari(a[i], a[j]) for i in range(len(a)) for j in range(i + 1, len(a))]))
+
+
+def _maps(rows: Sequence[Row], data: str, method: str, engine: str, field_: str, values: Sequence) -> dict:
+    """data seed -> the cell maps at each of ``values`` of ``field_`` (only seeds with all of them)."""
+    out: dict[int, list] = {}
+    for s in sorted({r.data_seed for r in rows if r.data == data}):
+        maps = []
+        for v in values:
+            hit = [r for r in _at(rows, data, engine=engine, method=method, **{field_: v}) if r.data_seed == s]
+            if hit and hit[0].cells is not None:
+                maps.append(hit[0].cells)
+        if len(maps) == len(values):
+            out[s] = maps
+    return out
+
+
+@dataclass(frozen=True)
+class Discreteness:
+    """The criteria's numbers for one engine and method (module docstring)."""
+
+    seed_ari: dict[str, float]  # data kind -> median over seeds
+    k_ari: dict[str, float]
+    slope: dict[str, float]  # data kind -> slope of the median actions on k
+    n_seeds: dict[str, int]
+    a: bool
+    b: bool
+    c: bool
+    c_informative: bool
+
+    @property
+    def verdict(self) -> bool:
+        return self.a and self.b and (self.c or not self.c_informative)
+
+
+def discreteness(rows: Sequence[Row], method: str, engine: str = "numba", cluster_seeds: Sequence[int] = (),
+                 ari_ks: Sequence[int] = (6, 8, 12), ks: Sequence[int] = ()) -> Discreteness:  # fmt: skip
+    """The ARI across clustering seeds and across k, and the slope on k, real vs control."""
+    seeds = tuple(cluster_seeds) or tuple(sorted({r.seed for r in rows if r.data == "simulated"}))
+    ks = tuple(ks) or tuple(sorted({r.k for r in _at(rows, engine=engine, method=method, k=ANY)}))
+    seed_ari, k_ari, slope, n = {}, {}, {}, {}
+    for data in ("simulated", "control"):
+        by_seed = _maps(rows, data, method, engine, "seed", seeds)
+        by_k = _maps(rows, data, method, engine, "k", ari_ks)
+        seed_ari[data] = float(np.median([mean_pair_ari(m) for m in by_seed.values()])) if by_seed else math.nan
+        k_ari[data] = float(np.median([mean_pair_ari(m) for m in by_k.values()])) if by_k else math.nan
+        med = [np.median([r.actions for r in _at(rows, data, engine=engine, method=method, k=k)] or [math.nan])
+               for k in ks]  # fmt: skip
+        slope[data] = float(np.polyfit(ks, med, 1)[0]) if len(ks) >= 2 and not np.isnan(med).any() else math.nan
+        n[data] = len(by_seed)
+    (rs, cs), (rk, ck) = (seed_ari["simulated"], seed_ari["control"]), (k_ari["simulated"], k_ari["control"])
+    r_slope, c_slope = slope["simulated"], slope["control"]
+    return Discreteness(
+        seed_ari=seed_ari, k_ari=k_ari, slope=slope, n_seeds=n,
+        a=bool(rs >= ARI_FLOOR and rs >= cs + MARGIN), b=bool(rk >= ck + MARGIN),
+        c=bool(r_slope <= SLOPE_RATIO * c_slope and r_slope <= SLOPE_MAX), c_informative=bool(c_slope >= SLOPE_MAX),
+    )  # fmt: skip
+
+
+def k_rule(rows: Sequence[Row], method: str, engine: str = "numba", data: str = "simulated") -> dict[int, float]:
+    """k -> neighbour agreement: the median over data seeds of the mean ARI with the adjacent k."""
+    from .stability import map_ari
+
+    ks = sorted({r.k for r in _at(rows, data, engine=engine, method=method, k=ANY)})
+    maps = _maps(rows, data, method, engine, "k", ks)
+    out = {}
+    for i, k in enumerate(ks):
+        nb = [j for j in (i - 1, i + 1) if 0 <= j < len(ks)]
+        vals = [np.mean([map_ari(np.asarray(m[i]), np.asarray(m[j])) for j in nb]) for m in maps.values()]
+        out[k] = float(np.median(vals)) if vals else math.nan
+    return out
+
+
+def false_actions(rows: Sequence[Row]) -> list[tuple[str, str, int, int, float, float]]:
+    """(method, correction, null sets, sets with an action, CI low, CI high) at the defaults."""
+    from .sweep import clopper_pearson
+
+    out = []
+    for method in METHODS:
+        for corr in CORRECTIONS:
+            null = [r for r in rows if r.data == "simulated" and r.shuffle > 0 and r.method == method
+                    and r.correction == corr and all(getattr(r, f) == v for f, v in DEFAULTS.items()
+                                                     if f != "correction")]  # fmt: skip
+            if not null:
+                continue
+            x = sum(r.actions > 0 for r in null)
+            lo, hi = clopper_pearson(x, len(null))
+            out.append((method, corr, len(null), x, lo, hi))
+    return out
+
+
+# -- the page -------------------------------------------------------------------------------------------
+def _f(x: float, digits: int = 2) -> str:
+    return "-" if x is None or math.isnan(x) else f"{x:.{digits}f}"
+
+
+def _seed_list(seeds: Iterable[int]) -> str:
+    from .sweep import _fmt_seeds
+
+    s = sorted(set(seeds))
+    return _fmt_seeds(s) if s else "none"
+
+
+def report(rows: Sequence[Row], meta: dict | None = None) -> str:
+    """docs/study.md from the merged results (``read``) and ``study.json`` (``run``'s).
+
+    Only tables and the facts they rest on: the reading of them is in notebook 10 and in the
+    issue's closing note, so that this page is exactly what the results give.
+    """
+    meta = meta or {}
+    design = meta.get("design", {})
+    real_seeds = sorted({r.data_seed for r in rows if r.data == "simulated"})
+    ctrl_seeds = sorted({r.data_seed for r in rows if r.data == "control"})
+    out = [
+        "# The study: what the method finds and what it cannot tell (issue 15)",
+        "",
+        "Generated by `python -m discrete_actions.study report` from "
+        "[`docs/study/results.csv`](study/results.csv) and [`docs/study/study.json`](study/study.json); "
+        "`tests/test_study.py` regenerates it from them and compares. The design and the criteria "
+        "(written before measuring) are in `discrete_actions/study.py`'s docstring; the reading is in "
+        "notebook 10.",
+        "",
+        f"- command: `{meta.get('command') or 'unknown'}`",
+        f"- simulated data seeds: {_seed_list(real_seeds)} ({len(real_seeds)}); control seeds: "
+        f"{_seed_list(ctrl_seeds)} ({len(ctrl_seeds)}); parameter shuffles per seed: {design.get('shuffles', '-')}",
+        f"- package version {meta.get('version', 'unknown')}, commit {meta.get('commit', 'unknown')}",
+        f"- R = {design.get('randomizations', '-')} randomizations, M = {design.get('M', '-')}; "
+        f"wall time {meta.get('seconds', '-')} s",
+        "",
+        "Defaults: L = 50, k = 8, full DTW, G = 6, alpha = 0.01, no correction, Config.seed 0. "
+        "Each cell: median [min, max] over the data seeds.",
+        "",
+        "## 1. Factors one at a time (real data)",
+        "",
+        "| factor | level | method | seeds | actions | distinct names | experience purity | recall "
+        "| Holm survivors |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    for factor, level, fixed in factor_levels(rows):
+        for method in METHODS:
+            sel = _at(rows, method=method, **fixed)
+            if not sel:
+                continue
+            out.append(f"| {factor} | {level} | {method} | {len(sel)} | {dist(r.actions for r in sel)} "
+                       f"| {dist(r.names for r in sel)} | {dist((r.experience_purity for r in sel), 2)} "
+                       f"| {dist((r.recall for r in sel), 2)} | {dist(r.holm for r in sel)} |")  # fmt: skip
+    fa = false_actions(rows)
+    out += ["", "## 2. False actions: parameter shuffles at the defaults", "",
+            "Every action on shuffled parameters is false. Rate of data sets with at least one, pooled over "
+            "(data seed, shuffle), with its Clopper-Pearson 95% interval.", "",
+            "| method | correction | null sets | with a false action | rate | 95% interval |",
+            "|---|---|---|---|---|---|"]  # fmt: skip
+    for method, corr, n, x, lo, hi in fa:
+        out.append(f"| {method} | {corr} | {n} | {x} | {x / n:.3f} | [{lo:.3f}, {hi:.3f}] |")
+    cluster_seeds = design.get("cluster_seeds") or sorted({r.seed for r in rows})
+    ari_ks = design.get("ari_ks") or (6, 8, 12)
+    out += ["", "## 3. Discrete, or cut by k?", "",
+            f"ARI of the cell -> action maps (G = 6), median over data seeds of the mean over pairs: across "
+            f"Config.seed {_seed_list(cluster_seeds)} at k = 8, and across k in {{{', '.join(map(str, ari_ks))}}}; "
+            "slope: least squares of the median number of actions on k.", "",
+            "| engine | method | data | seeds | ARI across clustering seeds | ARI across k | slope of actions on k |",
+            "|---|---|---|---|---|---|---|"]  # fmt: skip
+    verdicts = []
+    for name, engine in (("full DTW", "numba"), ("features", "features")):
+        for method in METHODS:
+            d = discreteness(rows, method, engine, cluster_seeds, ari_ks)
+            for data in ("simulated", "control"):
+                out.append(f"| {name} | {method} | {data} | {d.n_seeds[data]} | {_f(d.seed_ari[data])} "
+                           f"| {_f(d.k_ari[data])} | {_f(d.slope[data])} |")  # fmt: skip
+            if engine == "numba":
+                verdicts.append((method, d))
+    out += ["", "Criteria (stated before measuring, `discrete_actions/study.py`), full DTW:", ""]
+    for method, d in verdicts:
+        c = "met" if d.c else "not met"
+        out.append(
+            f"- {method}: (a) seed ARI {_f(d.seed_ari['simulated'])} vs control {_f(d.seed_ari['control'])}, "
+            f"needs >= {ARI_FLOOR} and >= control + {MARGIN}: {'met' if d.a else 'not met'}; "
+            f"(b) k ARI {_f(d.k_ari['simulated'])} vs control {_f(d.k_ari['control'])}, needs >= control + "
+            f"{MARGIN}: {'met' if d.b else 'not met'}; (c) slope {_f(d.slope['simulated'])} vs control "
+            f"{_f(d.slope['control'])}, needs <= {SLOPE_RATIO} x control and <= {SLOPE_MAX}: {c}"
+            f"{'' if d.c_informative else ' (uninformative: the control does not follow k)'}. "
+            f"**Verdict: the margin for calling the actions discrete is {'met' if d.verdict else 'not met'}.**"
+        )
+    out += ["", "### What the methods return on the smooth control", "",
+            "| engine | method | k | seeds | actions | distinct names | Holm survivors |",
+            "|---|---|---|---|---|---|---|"]
+    for name, engine in (("full DTW", "numba"), ("features", "features")):
+        for method in METHODS:
+            for k in sorted({r.k for r in rows if r.data == "control"}):
+                sel = _at(rows, "control", engine=engine, method=method, k=k)
+                if sel:
+                    out.append(f"| {name} | {method} | {k} | {len(sel)} | {dist(r.actions for r in sel)} "
+                               f"| {dist(r.names for r in sel)} | {dist(r.holm for r in sel)} |")  # fmt: skip
+    out += ["", "### Choosing k (the rule stated before measuring)", "",
+            "Neighbour agreement: median over data seeds of the mean ARI of a k's map with the adjacent k levels' "
+            "maps.",
+            "", "| method | " + " | ".join(f"k = {k}" for k in sorted({r.k for r in _at(rows, k=ANY)})) + " | rule |",
+            "|---|" + "---|" * (len({r.k for r in _at(rows, k=ANY)}) + 1)]  # fmt: skip
+    for method in METHODS:
+        agree = k_rule(rows, method)
+        if not agree or all(math.isnan(v) for v in agree.values()):
+            continue
+        best = max((k for k in agree if not math.isnan(agree[k])), key=lambda k: (agree[k], -abs(k - 8)))
+        keep = 8 in agree and not agree[best] > agree[8] + MARGIN
+        rule = f"best k = {best}; " + ("keep k = 8 (not overwhelming)" if keep else f"use k = {best} (overwhelming)")
+        out.append(f"| {method} | " + " | ".join(_f(agree[k]) for k in sorted(agree)) + f" | {rule} |")
+    out += ["", "## Plots", "", "![actions per factor level](img/study_factors.png)", "",
+            "![ARI, real data against the control](img/study_ari.png)", ""]
+    return "\n".join(out)
+
+
+def plots(rows: Sequence[Row], img_dir: str | os.PathLike) -> tuple[Path, Path]:
+    """docs/img/study_factors.png (actions per factor level) and study_ari.png (ARI, real vs control)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    img = Path(img_dir)
+    img.mkdir(parents=True, exist_ok=True)
+    levels = factor_levels(rows)
+    factors = list(dict.fromkeys(f for f, _, _ in levels))
+    fig, axes = plt.subplots(1, len(factors), figsize=(3.2 * len(factors), 3.4), sharey=True, squeeze=False)
+    for ax, factor in zip(axes[0], factors):
+        mine = [(lv, fx) for f, lv, fx in levels if f == factor]
+        for j, method in enumerate(METHODS):
+            data = [[r.actions for r in _at(rows, method=method, **fx)] for _, fx in mine]
+            pos = np.arange(len(mine)) + (j - 0.5) * 0.35
+            bp = ax.boxplot(data, positions=pos, widths=0.3, patch_artist=True, manage_ticks=False)
+            for b in bp["boxes"]:
+                b.set_facecolor(("#8fb8de", "#f4b183")[j])
+        ax.set_xticks(np.arange(len(mine)), [lv.replace(" (band 0)", "") for lv, _ in mine],
+                      rotation=30 if factor == "engine/metric" else 0, fontsize=8)  # fmt: skip
+        ax.set_title(factor)
+    axes[0][0].set_ylabel("actions (real data, over seeds)")
+    axes[0][-1].legend([plt.Rectangle((0, 0), 1, 1, fc=c) for c in ("#8fb8de", "#f4b183")], METHODS, fontsize=8)
+    fig.tight_layout()
+    p1 = img / "study_factors.png"
+    fig.savefig(p1, dpi=90)
+    plt.close(fig)
+
+    fig, axes = plt.subplots(1, 2, figsize=(8, 3.2), sharey=True)
+    for ax, (what, field_, values) in zip(axes, (("across clustering seeds", "seed", None),
+                                                 ("across k", "k", (6, 8, 12)))):  # fmt: skip
+        ticks = []
+        for i, (name, engine) in enumerate((("DTW", "numba"), ("features", "features"))):
+            for j, method in enumerate(METHODS):
+                for m, data in enumerate(("simulated", "control")):
+                    vals = values or sorted({r.seed for r in rows if r.data == "simulated"})
+                    aris = [mean_pair_ari(v) for v in _maps(rows, data, method, engine, field_, vals).values()]
+                    x = i * 4.5 + j * 2 + m * 0.8
+                    if aris:
+                        ax.boxplot([aris], positions=[x], widths=0.6, patch_artist=True, manage_ticks=False,
+                                   boxprops={"facecolor": ("#8fb8de", "#cccccc")[m]})  # fmt: skip
+                ticks.append((i * 4.5 + j * 2 + 0.4, f"{name}\n{method}"))
+        ax.set_xticks([t for t, _ in ticks], [s for _, s in ticks], fontsize=7)
+        ax.axhline(ARI_FLOOR, color="k", lw=0.5, ls=":")
+        ax.set_title(f"ARI {what}")
+    axes[0].set_ylabel("ARI of cell -> action maps")
+    axes[1].legend([plt.Rectangle((0, 0), 1, 1, fc=c) for c in ("#8fb8de", "#cccccc")], ["simulated", "control"],
+                   fontsize=8)  # fmt: skip
+    fig.tight_layout()
+    p2 = img / "study_ari.png"
+    fig.savefig(p2, dpi=90)
+    plt.close(fig)
+    return p1, p2
+
+
+def write_report(results: str | os.PathLike, out: str | os.PathLike, img_dir: str | os.PathLike | None = None) -> Path:
+    """Read ``results`` (and study.json beside it), write the page ``out`` and (``img_dir``) the plots."""
+    rows = read(results)
+    meta = _read_meta(Path(results).with_name("study.json"))
+    path = write_text(out, report(rows, meta) + "\n")
+    if img_dir is not None:
+        plots(rows, img_dir)
+    return path
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """``python -m discrete_actions.study run|report`` (module docstring)."""
+    ap = argparse.ArgumentParser(prog="python -m discrete_actions.study", description=__doc__.splitlines()[0])
+    sub = ap.add_subparsers(dest="cmd", required=True)
+    r = sub.add_parser("run", help="run the study's sweeps into DIR and merge DIR/results.csv")
+    r.add_argument("--seeds", default="0-19")
+    r.add_argument("--control-seeds", default="0-9")
+    r.add_argument("--shuffles", type=int, default=20)
+    r.add_argument("--randomizations", type=int, default=5000)
+    r.add_argument("--out", required=True)
+    r.add_argument("--workers", type=int, default=2)
+    r.add_argument("--cheap", action="store_true", help="CI settings: small sets, M = 200, R = 200, k in {4, 5, 6}")
+    r.add_argument("--no-progress", action="store_true")
+    p = sub.add_parser("report", help="write docs/study.md (and the plots) from a merged results.csv")
+    p.add_argument("--results", required=True)
+    p.add_argument("--out", default="docs/study.md")
+    p.add_argument("--img", default="docs/img")
+    args = ap.parse_args(argv)
+    try:
+        if args.cmd == "run":
+            extra = CHEAP if args.cheap else {}
+            design = Design(seeds=args.seeds, control_seeds=args.control_seeds, shuffles=args.shuffles,
+                            randomizations=args.randomizations, **extra)  # fmt: skip
+            command = "python -m discrete_actions.study " + " ".join(sys.argv[1:] if argv is None else argv)
+            path = run(design, args.out, args.workers, not args.no_progress, command)
+            print(f"study: wrote {path}")
+        else:
+            print(f"study: wrote {write_report(args.results, args.out, args.img)}")
+    except DiscreteActionsError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+    return 0
+
+
+# The CI version (tests/test_study.py): the same chain on tiny sets.
+CHEAP = dict(ks=(4, 6, 8), Ls=(25, 50), grids=(4, 6), cluster_seeds=(0, 1), ari_ks=(4, 6, 8), bands=(0,), M=200,
+             wheels=24, null=4, open_space=4, durations=(10.0, 10.0))  # fmt: skip
+
+
+if __name__ == "__main__":
+    sys.exit(main())
