@@ -1,0 +1,208 @@
+"""The study of issue 15 (discrete_actions/study.py) and what it needs from the package:
+the features engine in the pipeline, the sweep's control data and cell maps, the report.
+
+The whole chain (every part's sweep, the merge, the report, the plots) runs once on 2 data seeds
+and 2 control seeds at cheap settings (``study.CHEAP``; about 20 s), the CI version of
+``make study``. The committed study (docs/study/results.csv, docs/study.md) is checked against
+the design and against the report step.
+"""
+
+import csv
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+from planted import planted_set
+
+from discrete_actions import baselines, stability, study
+from discrete_actions import sweep as sw
+from discrete_actions.checks import DiscreteActionsError
+from discrete_actions.pipeline import Config, Pipeline
+
+ROOT = Path(__file__).resolve().parents[1]
+COMMITTED = ROOT / "docs" / "study" / "results.csv"
+
+
+# -- the features engine ------------------------------------------------------------------------------
+def test_features_engine_is_a_config_choice_without_a_band():
+    assert Config(engine="features").engine == "features"
+    with pytest.raises(DiscreteActionsError, match="band must be None with engine 'features'"):
+        Config(engine="features", band=0)
+    with pytest.raises(DiscreteActionsError, match="engine"):
+        Config(engine="kmeans")
+
+
+def test_pipeline_with_features_clusters_and_tokenizes_with_the_baseline():
+    pipe = Pipeline(planted_set(0, T=300))
+    cfg = Config(engine="features", M=300, k=3, randomizations=300)
+    res = pipe.run(cfg)
+    model = res.alphabet
+    assert isinstance(model, baselines.FeatureModel) and model.k == 3
+    direct = baselines.fit_features(pipe.sequences(cfg).X, 3, cfg.seed)
+    np.testing.assert_array_equal(model.centers, direct.centers)
+    from discrete_actions import lsequences as lseq
+
+    windows, _ = lseq.tile(pipe.es, pipe.sequences(cfg).scaler, cfg.stride)
+    np.testing.assert_array_equal(res.window_labels, baselines.tokenize_features(windows, direct))
+    # the planted set has three regimes (left, right, straight): the baseline finds actions in it
+    assert len(res.actions) >= 2
+    # and a DTW run of the same config is a different alphabet, from the other cache entry
+    dtw = pipe.run(cfg.replace(engine="numba"))
+    assert not isinstance(dtw.alphabet, baselines.FeatureModel)
+
+
+# -- what the sweep gives the study ------------------------------------------------------------------------
+def test_sweep_checks_the_new_settings():
+    with pytest.raises(DiscreteActionsError, match="--engine features has no DTW band"):
+        sw.Sweep(seeds=[0], engine=["numba", "features"], band=[None, 0])
+    with pytest.raises(DiscreteActionsError, match="--data"):
+        sw.Sweep(seeds=[0], data="planted")
+    assert sw.Sweep(seeds=[0], data="control").data_settings()["data"] == "control"
+
+
+# -- the CI version of the study -------------------------------------------------------------------------------
+@pytest.fixture(scope="module")
+def small(tmp_path_factory):
+    out = tmp_path_factory.mktemp("study")
+    design = study.Design(seeds="1-2", control_seeds="0-1", shuffles=2, randomizations=200, **study.CHEAP)
+    path = study.run(design, out / "run", workers=2, progress=False, command="test")
+    md = study.write_report(path, out / "study.md", out / "img")
+    return design, out, path, md
+
+
+def test_every_part_of_the_design_is_in_the_merged_results(small):
+    design, out, path, _ = small
+    rows = study.read(path)
+    assert {r.part for r in rows} == set(design.parts())
+    for part, settings in design.parts().items():
+        with open(out / "run" / part / "results.csv", newline="") as f:
+            n_part = len(list(csv.DictReader(f)))
+        assert n_part > 0 and sum(r.part == part for r in rows) == n_part
+        assert {r.data for r in rows if r.part == part} == {settings["data"]}
+    # real data and control data: both methods, every seed
+    assert {r.method for r in rows} == set(study.METHODS)
+    assert {r.data_seed for r in rows if r.data == "simulated"} == {1, 2}
+    assert {r.data_seed for r in rows if r.data == "control"} == {0, 1}
+    # the shared data: one simulated set per seed and data kind, linked into the other parts
+    a = (out / "run" / "default" / "data" / "seed-1.npz").stat()
+    b = (out / "run" / "k" / "data" / "seed-1.npz").stat()
+    assert (a.st_ino, a.st_dev) == (b.st_ino, b.st_dev) or a.st_size == b.st_size
+    meta = json.loads((out / "run" / "study.json").read_text())
+    assert meta["design"] == design.settings() and meta["seconds"] > 0 and meta["command"] == "test"
+
+
+def test_cells_are_the_cell_map_of_the_pipeline_run_directly(small):
+    from discrete_actions.experiences import load
+
+    design, out, path, _ = small
+    rows = study.read(path)
+    for part, engine, k in (("control-k", "features", 6), ("control-k", "numba", 4), ("features", "features", 8)):
+        r = next(r for r in rows if r.part == part and r.engine == engine and r.shuffle == 0 and r.k == k)
+        es = load(out / "run" / part / "data" / f"seed-{r.data_seed}.npz")
+        cfg = Config(L=r.L, M=design.M, k=r.k, band=r.band, engine=r.engine, grid=r.grid, seed=r.seed,
+                     randomizations=design.randomizations, **sw.method_fields(r.method))  # fmt: skip
+        res = Pipeline(es).run(cfg)
+        assert r.cells == tuple(stability.cell_map(res))
+        assert r.actions == len(res.actions)
+    # shuffles have no map (it is not needed and would triple the file)
+    assert all(r.cells is None for r in rows if r.shuffle > 0)
+
+
+def test_the_report_is_what_the_results_give(small):
+    design, out, path, md = small
+    text = md.read_text()
+    assert text == study.report(study.read(path), json.loads((out / "run" / "study.json").read_text())) + "\n"
+    for heading in ("## 1. Factors one at a time", "## 2. False actions", "## 3. Discrete, or cut by k?",
+                    "### What the methods return on the smooth control", "### Choosing k"):  # fmt: skip
+        assert heading in text
+    for factor, level, _ in study.factor_levels(study.read(path)):
+        assert f"| {factor} | {level} | paper |" in text and f"| {factor} | {level} | all-centroids |" in text
+    # 2 seeds x 2 shuffles = 4 null sets per method and correction
+    assert text.count("| 4 | ") >= 6
+    assert (out / "img" / "study_factors.png").stat().st_size > 1000
+    assert (out / "img" / "study_ari.png").stat().st_size > 1000
+
+
+# -- the numbers, on rows made by hand ------------------------------------------------------------------------------
+def _row(**kw):
+    base = dict(part="x", data="simulated", data_seed=0, shuffle=0, L=50, k=8, band=None, engine="numba",
+                method="all-centroids", grid=6, correction="none", seed=0, actions=0, names=0, holm=0, bh=0,
+                experience_purity=None, recall=None, cells=None)  # fmt: skip
+    return study.Row(**(base | kw))
+
+
+def test_dist_and_mean_pair_ari():
+    assert study.dist([1, 3, None, 2]) == "2 [1, 3]"
+    assert study.dist([None, math.nan]) == "-"
+    assert study.dist([0.25, 0.5], 2) == "0.38 [0.25, 0.50]"
+    same = ["a", "a", "b", "b"]
+    assert study.mean_pair_ari([same, ["x", "x", "y", "y"]]) == 1.0
+    assert study.mean_pair_ari([same, same, ["a", "b", "a", "b"]]) < 0.5
+    with pytest.raises(DiscreteActionsError, match="at least 2"):
+        study.mean_pair_ari([same])
+
+
+def test_discreteness_criteria_can_be_met_and_can_fail():
+    A, B = ["1"] * 18 + ["2"] * 18, ["1"] * 9 + ["2"] * 27
+    C = [str(i % 4) for i in range(36)]
+    rows = []
+    for s in range(3):
+        for seed in (0, 1):  # real: the same map across clustering seeds and k; control: another map each time
+            rows.append(_row(data_seed=s, seed=seed, actions=2, cells=tuple(A)))
+            rows.append(_row(data="control", data_seed=s, seed=seed, actions=4, cells=tuple(B if seed else C)))
+        for k in (4, 6, 12):
+            rows.append(_row(data_seed=s, k=k, actions=2, cells=tuple(A)))
+            rows.append(_row(data="control", data_seed=s, k=k, actions=k // 2, cells=tuple(B if k == 6 else C)))
+    d = study.discreteness(rows, "all-centroids", cluster_seeds=(0, 1), ari_ks=(6, 8, 12), ks=(4, 6, 8, 12))
+    assert d.seed_ari["simulated"] == 1.0 and d.seed_ari["control"] < 0.5
+    assert d.slope["simulated"] == pytest.approx(0.0) and d.slope["control"] > 0.35
+    assert d.a and d.b and d.c and d.c_informative and d.verdict
+    flipped = [study.Row(**(r.__dict__ | {"data": {"simulated": "control", "control": "simulated"}[r.data]}))
+               for r in rows]  # fmt: skip
+    e = study.discreteness(flipped, "all-centroids", cluster_seeds=(0, 1), ari_ks=(6, 8, 12), ks=(4, 6, 8, 12))
+    assert not e.a and not e.b and not e.c and not e.verdict
+
+
+def test_false_actions_count_data_sets_with_any_action():
+    rows = [_row(shuffle=j, actions=int(j == 1), correction=c) for j in (1, 2, 3, 4) for c in ("none", "holm")]
+    rows += [_row(shuffle=0, actions=5)]  # real data: not a null set
+    rows += [_row(shuffle=1, actions=3, k=6)]  # not the defaults
+    fa = {(m, c): (n, x) for m, c, n, x, _, _ in study.false_actions(rows)}
+    assert fa == {("all-centroids", "none"): (4, 1), ("all-centroids", "holm"): (4, 1)}
+
+
+def test_design_checks_name_the_setting():
+    with pytest.raises(DiscreteActionsError, match="ks must contain the default 8"):
+        study.Design(seeds="0", control_seeds="0", ks=(4, 6))
+    with pytest.raises(DiscreteActionsError, match="--control-seeds"):
+        study.Design(seeds="0", control_seeds="x")
+    parts = study.Design(seeds="0-19", control_seeds="0-9").parts()
+    assert parts["default"]["shuffles"] == 20 and parts["default"]["grid"] == [4, 6, 8]
+    assert parts["k"]["k"] == [4, 6, 10, 12] and parts["L"]["L"] == [25, 100]
+    assert {p for p in parts if p.startswith("seed-")} == {"seed-1", "seed-2", "seed-3", "seed-4"}
+    assert all(p["method"] == ["paper", "all-centroids"] for p in parts.values())
+
+
+# -- the committed study ----------------------------------------------------------------------------------------
+@pytest.mark.skipif(not COMMITTED.exists(), reason="the study's results are not committed yet")
+def test_committed_results_cover_the_design_and_the_page_is_their_report():
+    rows = study.read(COMMITTED)
+    meta = json.loads((COMMITTED.parent / "study.json").read_text())
+    design = study.Design(**{k: tuple(v) if isinstance(v, list) else v for k, v in meta["design"].items()})
+    real = {r.data_seed for r in rows if r.data == "simulated"}
+    assert len(real) >= 20
+    levels = {(f, lv) for f, lv, _ in study.factor_levels(rows)}
+    want = {("engine/metric", n) for n in study.ENGINE_LEVELS} | {("k", str(k)) for k in (4, 6, 8, 10, 12)}
+    want |= {("L", str(v)) for v in (25, 50, 100)} | {("G", str(g)) for g in (4, 6, 8)}
+    assert want <= levels
+    for _, _, fixed in study.factor_levels(rows):
+        for method in study.METHODS:
+            assert {r.data_seed for r in study._at(rows, method=method, **fixed)} == real
+    for method in study.METHODS:
+        assert {r.seed for r in rows if r.data == "simulated" and r.method == method} == set(design.cluster_seeds)
+    null = [r for r in rows if r.shuffle > 0]
+    assert len({(r.data_seed, r.shuffle) for r in null}) >= 400
+    page = (ROOT / "docs" / "study.md").read_text()
+    assert page == study.report(rows, meta) + "\n"
