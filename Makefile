@@ -48,10 +48,11 @@ data: $(STAMP)
 # then docs/study.md and docs/img/study_*.png from the results committed beside the page.
 STUDY_DIR ?= study-out
 STUDY_SEEDS ?= 0-19
-STUDY_CONTROL_SEEDS ?= 0-9
+STUDY_CONTROL_SEEDS ?= 0-5
+STUDY_STABILITY_SEEDS ?= 0-7
 STUDY_WORKERS ?= 2
 study: $(STAMP)
-	$(PY) -m discrete_actions.study run --seeds $(STUDY_SEEDS) --control-seeds $(STUDY_CONTROL_SEEDS) --workers $(STUDY_WORKERS) --out $(STUDY_DIR)
+	$(PY) -m discrete_actions.study run --seeds $(STUDY_SEEDS) --control-seeds $(STUDY_CONTROL_SEEDS) --stability-seeds $(STUDY_STABILITY_SEEDS) --workers $(STUDY_WORKERS) --out $(STUDY_DIR)
 	mkdir -p docs/study
 	cp $(STUDY_DIR)/results.csv $(STUDY_DIR)/study.json docs/study/
 	$(PY) -m discrete_actions.study report --results docs/study/results.csv --out docs/study.md --img docs/img

@@ -256,3 +256,47 @@ def quarter_turn(models, name: str, seconds: object) -> Feedback:
     w = by_name[name].effect[1]
     return _close(seconds, 90.0 / abs(w), f"the time for a quarter turn with {name} (s)", rel=0.02,
                   hint="The model's effect gives its turning rate in degrees per second.")  # fmt: skip
+
+
+# -- 10 what the method can and cannot tell you ------------------------------------------------------
+K_EFFECTS = ("more", "fewer", "same")
+CONTROL_READINGS = {
+    "a": "the method finds no actions on the control, so every action on the real data is a regime",
+    "b": "the method finds actions on the control too, so finding an action does not show a qualitative regime",
+    "c": "the control is noisier than the real data, so it cannot be compared",
+}
+
+
+def k_effect(rows, effect: object, method: str = "all-centroids") -> Feedback:
+    """Exercise 10.1: does a larger k give more, fewer or the same number of actions (full DTW,
+    real data, the committed study's ``rows``)? "same" if the slope is below 0.1 per unit of k."""
+    from . import study
+
+    if (missing := _unanswered(effect)) is not None:
+        return missing
+    if effect not in K_EFFECTS:
+        return Feedback(False, f"Answer one of {', '.join(map(repr, K_EFFECTS))}.")
+    slope = study.discreteness(rows, method).slope["simulated"]
+    truth = "same" if abs(slope) < 0.1 else "more" if slope > 0 else "fewer"
+    if effect == truth:
+        return Feedback(True, f"the median number of actions changes by {slope:+.2f} per unit of k.")
+    return Feedback(False, "Look at the k rows of the table (or the panel with factor k) and compare the medians.")
+
+
+def control_reading(rows, reading: object, method: str = "all-centroids") -> Feedback:
+    """Exercise 10.2: which reading of the smooth control (k = 8, full DTW) do the results support?"""
+    from . import study
+
+    if (missing := _unanswered(reading)) is not None:
+        return missing
+    if reading not in CONTROL_READINGS:
+        return Feedback(False, f"Answer one of {', '.join(map(repr, CONTROL_READINGS))}.")
+    ctrl = [r.actions for r in study.at(rows, "control", method=method)]
+    if not ctrl:
+        raise DiscreteActionsError("rows must hold the control's results (the study's control-k part)")
+    truth = "b" if float(np.median(ctrl)) > 0 else "a"
+    if reading == truth:
+        return Feedback(True, f"on the control the method returns a median of {np.median(ctrl):g} actions at k = 8.")
+    if reading == "c":
+        return Feedback(False, "The control's noise is set to the simulator's (control.py): they are comparable.")
+    return Feedback(False, "Count the actions the method returns on the control at k = 8.")

@@ -1,6 +1,6 @@
 """The study of issue 15: what the method finds, and what it cannot tell, over many data seeds.
 
-    python -m discrete_actions.study run --seeds 0-19 --control-seeds 0-9 --out study-out --workers 2
+    python -m discrete_actions.study run --seeds 0-19 --control-seeds 0-5 --stability-seeds 0-7 --out study-out
     python -m discrete_actions.study report --results study-out/results.csv --out docs/study.md
 
 (``make study`` runs both and copies the results beside the page.)
@@ -17,7 +17,7 @@ their results.csv into ``DIR/results.csv`` with the part and the data kind in fr
 | features | simulated | the summary-feature baseline (``baselines.py``) | does the time series matter |
 | k | simulated | k in {4, 6, 10, 12}, DTW and features | the count against k; ARI across k |
 | L | simulated | L in {25, 100} | the window length |
-| seed-S | simulated | Config.seed S in 1..4, DTW and features | ARI across clustering seeds |
+| seed-S | simulated (``stability_seeds``) | Config.seed S in 1..4, DTW and features | ARI across clustering seeds |
 | control-k | control | k in {4, 6, 8, 10, 12}, DTW and features | what the methods return without regimes |
 | control-seed-S | control | Config.seed S in 1..4, DTW and features | the control's ARI across seeds |
 
@@ -86,6 +86,7 @@ class Design:
 
     seeds: tuple[int, ...]
     control_seeds: tuple[int, ...]
+    stability_seeds: tuple[int, ...] | None = None  # data seeds of the seed-S parts; None: all of seeds
     shuffles: int = 20
     ks: tuple[int, ...] = (4, 6, 8, 10, 12)
     Ls: tuple[int, ...] = (25, 50, 100)
@@ -105,6 +106,11 @@ class Design:
 
         object.__setattr__(self, "seeds", parse_seeds(self.seeds, "--seeds"))
         object.__setattr__(self, "control_seeds", parse_seeds(self.control_seeds, "--control-seeds"))
+        if self.stability_seeds is not None:
+            stab = parse_seeds(self.stability_seeds, "--stability-seeds")
+            if not set(stab) <= set(self.seeds):
+                raise DiscreteActionsError(f"--stability-seeds must be some of --seeds {self.seeds}, got {stab}")
+            object.__setattr__(self, "stability_seeds", stab)
         check_int("--shuffles", self.shuffles, 1, 100_000)
         for name in ("ks", "Ls", "grids", "cluster_seeds", "ari_ks", "bands"):
             object.__setattr__(self, name, tuple(int(v) for v in getattr(self, name)))
@@ -135,10 +141,11 @@ class Design:
             "k": real | {"k": other_ks, "engine": both},
             "control-k": ctrl | {"k": list(self.ks), "engine": both},
         }
-        parts |= {f"seed-{s}": real | {"seed": s, "engine": both} for s in other_seeds}
-        parts |= {f"control-seed-{s}": ctrl | {"seed": s, "engine": both} for s in other_seeds}
         if [v for v in self.Ls if v != 50]:
             parts["L"] = real | {"L": [v for v in self.Ls if v != 50]}
+        stab = real | {"seeds": self.stability_seeds or self.seeds}
+        parts |= {f"seed-{s}": stab | {"seed": s, "engine": both} for s in other_seeds}
+        parts |= {f"control-seed-{s}": ctrl | {"seed": s, "engine": both} for s in other_seeds}
         return {name: self.common() | p for name, p in parts.items()}
 
     def settings(self) -> dict:
@@ -288,10 +295,10 @@ def read(path: str | os.PathLike) -> tuple[Row, ...]:
 
 
 # -- the numbers ------------------------------------------------------------------------------------
-ANY = object()  # a field left free in ``_at``
+ANY = object()  # a field left free in ``at``
 
 
-def _at(rows: Iterable[Row], data: str = "simulated", **fixed) -> list[Row]:
+def at(rows: Iterable[Row], data: str = "simulated", **fixed) -> list[Row]:
     """Rows of ``data`` (shuffle 0) at the defaults except ``fixed`` (``ANY``: that field free)."""
     want = {f: v for f, v in (DEFAULTS | fixed).items() if v is not ANY}
     return [r for r in rows if r.data == data and r.shuffle == 0
@@ -340,7 +347,7 @@ def _maps(rows: Sequence[Row], data: str, method: str, engine: str, field_: str,
     for s in sorted({r.data_seed for r in rows if r.data == data}):
         maps = []
         for v in values:
-            hit = [r for r in _at(rows, data, engine=engine, method=method, **{field_: v}) if r.data_seed == s]
+            hit = [r for r in at(rows, data, engine=engine, method=method, **{field_: v}) if r.data_seed == s]
             if hit and hit[0].cells is not None:
                 maps.append(hit[0].cells)
         if len(maps) == len(values):
@@ -370,14 +377,14 @@ def discreteness(rows: Sequence[Row], method: str, engine: str = "numba", cluste
                  ari_ks: Sequence[int] = (6, 8, 12), ks: Sequence[int] = ()) -> Discreteness:  # fmt: skip
     """The ARI across clustering seeds and across k, and the slope on k, real vs control."""
     seeds = tuple(cluster_seeds) or tuple(sorted({r.seed for r in rows if r.data == "simulated"}))
-    ks = tuple(ks) or tuple(sorted({r.k for r in _at(rows, engine=engine, method=method, k=ANY)}))
+    ks = tuple(ks) or tuple(sorted({r.k for r in at(rows, engine=engine, method=method, k=ANY)}))
     seed_ari, k_ari, slope, n = {}, {}, {}, {}
     for data in ("simulated", "control"):
         by_seed = _maps(rows, data, method, engine, "seed", seeds)
         by_k = _maps(rows, data, method, engine, "k", ari_ks)
         seed_ari[data] = float(np.median([mean_pair_ari(m) for m in by_seed.values()])) if by_seed else math.nan
         k_ari[data] = float(np.median([mean_pair_ari(m) for m in by_k.values()])) if by_k else math.nan
-        med = [np.median([r.actions for r in _at(rows, data, engine=engine, method=method, k=k)] or [math.nan])
+        med = [np.median([r.actions for r in at(rows, data, engine=engine, method=method, k=k)] or [math.nan])
                for k in ks]  # fmt: skip
         slope[data] = float(np.polyfit(ks, med, 1)[0]) if len(ks) >= 2 and not np.isnan(med).any() else math.nan
         n[data] = len(by_seed)
@@ -394,7 +401,7 @@ def k_rule(rows: Sequence[Row], method: str, engine: str = "numba", data: str = 
     """k -> neighbour agreement: the median over data seeds of the mean ARI with the adjacent k."""
     from .stability import map_ari
 
-    ks = sorted({r.k for r in _at(rows, data, engine=engine, method=method, k=ANY)})
+    ks = sorted({r.k for r in at(rows, data, engine=engine, method=method, k=ANY)})
     maps = _maps(rows, data, method, engine, "k", ks)
     out = {}
     for i, k in enumerate(ks):
@@ -471,7 +478,7 @@ def report(rows: Sequence[Row], meta: dict | None = None) -> str:
     ]
     for factor, level, fixed in factor_levels(rows):
         for method in METHODS:
-            sel = _at(rows, method=method, **fixed)
+            sel = at(rows, method=method, **fixed)
             if not sel:
                 continue
             out.append(f"| {factor} | {level} | {method} | {len(sel)} | {dist(r.actions for r in sel)} "
@@ -520,15 +527,15 @@ def report(rows: Sequence[Row], meta: dict | None = None) -> str:
     for name, engine in (("full DTW", "numba"), ("features", "features")):
         for method in METHODS:
             for k in sorted({r.k for r in rows if r.data == "control"}):
-                sel = _at(rows, "control", engine=engine, method=method, k=k)
+                sel = at(rows, "control", engine=engine, method=method, k=k)
                 if sel:
                     out.append(f"| {name} | {method} | {k} | {len(sel)} | {dist(r.actions for r in sel)} "
                                f"| {dist(r.names for r in sel)} | {dist(r.holm for r in sel)} |")  # fmt: skip
     out += ["", "### Choosing k (the rule stated before measuring)", "",
             "Neighbour agreement: median over data seeds of the mean ARI of a k's map with the adjacent k levels' "
             "maps.",
-            "", "| method | " + " | ".join(f"k = {k}" for k in sorted({r.k for r in _at(rows, k=ANY)})) + " | rule |",
-            "|---|" + "---|" * (len({r.k for r in _at(rows, k=ANY)}) + 1)]  # fmt: skip
+            "", "| method | " + " | ".join(f"k = {k}" for k in sorted({r.k for r in at(rows, k=ANY)})) + " | rule |",
+            "|---|" + "---|" * (len({r.k for r in at(rows, k=ANY)}) + 1)]  # fmt: skip
     for method in METHODS:
         agree = k_rule(rows, method)
         if not agree or all(math.isnan(v) for v in agree.values()):
@@ -557,7 +564,7 @@ def plots(rows: Sequence[Row], img_dir: str | os.PathLike) -> tuple[Path, Path]:
     for ax, factor in zip(axes[0], factors):
         mine = [(lv, fx) for f, lv, fx in levels if f == factor]
         for j, method in enumerate(METHODS):
-            data = [[r.actions for r in _at(rows, method=method, **fx)] for _, fx in mine]
+            data = [[r.actions for r in at(rows, method=method, **fx)] for _, fx in mine]
             pos = np.arange(len(mine)) + (j - 0.5) * 0.35
             bp = ax.boxplot(data, positions=pos, widths=0.3, patch_artist=True, manage_ticks=False)
             for b in bp["boxes"]:
@@ -616,6 +623,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     r = sub.add_parser("run", help="run the study's sweeps into DIR and merge DIR/results.csv")
     r.add_argument("--seeds", default="0-19")
     r.add_argument("--control-seeds", default="0-9")
+    r.add_argument("--stability-seeds", default=None, help="data seeds of the clustering-seed parts (default: --seeds)")
     r.add_argument("--shuffles", type=int, default=20)
     r.add_argument("--randomizations", type=int, default=5000)
     r.add_argument("--out", required=True)
@@ -630,7 +638,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         if args.cmd == "run":
             extra = CHEAP if args.cheap else {}
-            design = Design(seeds=args.seeds, control_seeds=args.control_seeds, shuffles=args.shuffles,
+            design = Design(seeds=args.seeds, control_seeds=args.control_seeds, stability_seeds=args.stability_seeds,
+                            shuffles=args.shuffles,
                             randomizations=args.randomizations, **extra)  # fmt: skip
             command = "python -m discrete_actions.study " + " ".join(sys.argv[1:] if argv is None else argv)
             path = run(design, args.out, args.workers, not args.no_progress, command)

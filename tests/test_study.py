@@ -199,10 +199,62 @@ def test_committed_results_cover_the_design_and_the_page_is_their_report():
     assert want <= levels
     for _, _, fixed in study.factor_levels(rows):
         for method in study.METHODS:
-            assert {r.data_seed for r in study._at(rows, method=method, **fixed)} == real
+            assert {r.data_seed for r in study.at(rows, method=method, **fixed)} == real
     for method in study.METHODS:
         assert {r.seed for r in rows if r.data == "simulated" and r.method == method} == set(design.cluster_seeds)
     null = [r for r in rows if r.shuffle > 0]
     assert len({(r.data_seed, r.shuffle) for r in null}) >= 400
     page = (ROOT / "docs" / "study.md").read_text()
     assert page == study.report(rows, meta) + "\n"
+
+
+# -- notebook 10: its graders and its panel ----------------------------------------------------------------
+def _k_rows(slope_actions, control_actions=3):
+    rows = []
+    for s in range(3):
+        for k in (4, 8, 12):
+            rows.append(_row(data_seed=s, k=k, actions=slope_actions(k)))
+        rows.append(_row(data="control", data_seed=s, actions=control_actions))
+    return rows
+
+
+def test_k_effect_grader_follows_the_slope():
+    from discrete_actions import exercises
+
+    more = _k_rows(lambda k: k // 2)
+    same = _k_rows(lambda k: 3)
+    assert exercises.k_effect(more, "more") and not exercises.k_effect(more, "same")
+    assert exercises.k_effect(same, "same") and not exercises.k_effect(same, "fewer")
+    assert not exercises.k_effect(more, ...).answered
+    assert not exercises.k_effect(more, "lots")
+
+
+def test_control_reading_grader_follows_the_control():
+    from discrete_actions import exercises
+
+    assert exercises.control_reading(_k_rows(lambda k: 3, control_actions=2), "b")
+    assert not exercises.control_reading(_k_rows(lambda k: 3, control_actions=2), "a")
+    assert exercises.control_reading(_k_rows(lambda k: 3, control_actions=0), "a")
+    assert not exercises.control_reading(_k_rows(lambda k: 3), "c")
+
+
+def test_the_panel_draws_every_factor_and_measure(small):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from discrete_actions import study_panel
+
+    _, _, path, _ = small
+    rows = study.read(path)
+    for factor in study_panel.FACTORS:
+        for measure in study_panel.MEASURES:
+            data = study_panel.values(rows, factor, measure)
+            assert data and all(set(per) == set(study.METHODS) for _, per in data)
+    ax = study_panel.figure(rows, "k", "actions")
+    assert len(ax.get_xticklabels()) == len(study_panel.values(rows, "k", "actions"))
+    assert study_panel.summary(rows, "G", "actions").startswith("G 4: paper")
+    panel = study_panel.StudyPanel(rows)
+    panel.set_values(factor="engine/metric", measure="recall")
+    assert "engine/metric full DTW" in panel.message.value
+    with pytest.raises(DiscreteActionsError, match="factor"):
+        study_panel.values(rows, "M", "actions")
