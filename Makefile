@@ -55,6 +55,7 @@ study: $(STAMP)
 	$(PY) -m discrete_actions.study run --seeds $(STUDY_SEEDS) --control-seeds $(STUDY_CONTROL_SEEDS) --stability-seeds $(STUDY_STABILITY_SEEDS) --workers $(STUDY_WORKERS) --out $(STUDY_DIR)
 	mkdir -p docs/study
 	cp $(STUDY_DIR)/results.csv $(STUDY_DIR)/study.json docs/study/
+	$(PY) benchmarks/study_warping.py --data $(STUDY_DIR)/default/data --seeds 0-5 --strong-seeds $(STUDY_SEEDS) --out docs/study/warping.json
 	$(PY) -m discrete_actions.study report --results docs/study/results.csv --out docs/study.md --img docs/img
 
 clean:

@@ -145,6 +145,7 @@ def main() -> None:
     doc = {"command": f"python benchmarks/study_warping.py --data {args.data} --seeds {args.seeds} "
                       f"--strong-seeds {args.strong_seeds}",
            "L": L, "results": results, "seconds": round(time.perf_counter() - t0, 1)}  # fmt: skip
+    args.out.parent.mkdir(parents=True, exist_ok=True)
     write_text(args.out, json.dumps(doc, indent=1) + "\n")
     print(f"({doc['seconds']} s)")
 

@@ -441,8 +441,30 @@ def _seed_list(seeds: Iterable[int]) -> str:
     return _fmt_seeds(s) if s else "none"
 
 
-def report(rows: Sequence[Row], meta: dict | None = None) -> str:
-    """docs/study.md from the merged results (``read``) and ``study.json`` (``run``'s).
+def warping_section(warping: dict) -> list[str]:
+    """Section 4's lines from ``benchmarks/study_warping.py``'s JSON (bumps at varied offsets)."""
+    metrics = [k for k in warping["results"][0] if isinstance(warping["results"][0][k], dict)
+               and "knn" in warping["results"][0][k]]  # fmt: skip
+    out = ["", "## 4. Where time warping matters: bumps at different offsets", "",
+           f"From `{warping['command']}` ([warping.json](study/warping.json); the design is in that script's "
+           "docstring). Windows of L = 50 samples around contact onsets (schema-2 `contact`), beside the free "
+           "window just before each onset and the pinned window after it, pooled over the sets. knn: "
+           "leave-one-out 1-nearest-neighbour accuracy of free / bump / pinned (chance about 1/3); ari: "
+           "k = 3 clustering against those labels; offset ari: the bump windows' clusters against the "
+           "bump's offset tercile (high = the metric sorts bumps by when they happen).", "",
+           "| onsets | offsets | windows (free, bump, pinned) | " + " | ".join(f"{m}: knn / ari / offset ari"
+                                                                       for m in metrics) + " |",
+           "|---|---|---|" + "---|" * len(metrics)]  # fmt: skip
+    for r in warping["results"]:
+        w = r["windows"]
+        cells = " | ".join(f"{r[m]['knn']:.2f} / {r[m]['ari']:.2f} / {r[m]['offset_ari']:.2f}" for m in metrics)
+        out.append(f"| {r['population']} | {r['offsets']} | {w['free']}, {w['bump']}, {w['pinned']} | {cells} |")
+    return out
+
+
+def report(rows: Sequence[Row], meta: dict | None = None, warping: dict | None = None) -> str:
+    """docs/study.md from the merged results (``read``), ``study.json`` (``run``'s) and, if
+    given, ``warping.json`` (``benchmarks/study_warping.py``'s).
 
     Only tables and the facts they rest on: the reading of them is in notebook 10 and in the
     issue's closing note, so that this page is exactly what the results give.
@@ -544,6 +566,8 @@ def report(rows: Sequence[Row], meta: dict | None = None) -> str:
         keep = 8 in agree and not agree[best] > agree[8] + MARGIN
         rule = f"best k = {best}; " + ("keep k = 8 (not overwhelming)" if keep else f"use k = {best} (overwhelming)")
         out.append(f"| {method} | " + " | ".join(_f(agree[k]) for k in sorted(agree)) + f" | {rule} |")
+    if warping is not None:
+        out += warping_section(warping)
     out += ["", "## Plots", "", "![actions per factor level](img/study_factors.png)", "",
             "![ARI, real data against the control](img/study_ari.png)", ""]
     return "\n".join(out)
@@ -610,7 +634,8 @@ def write_report(results: str | os.PathLike, out: str | os.PathLike, img_dir: st
     """Read ``results`` (and study.json beside it), write the page ``out`` and (``img_dir``) the plots."""
     rows = read(results)
     meta = _read_meta(Path(results).with_name("study.json"))
-    path = write_text(out, report(rows, meta) + "\n")
+    warping = _read_meta(Path(results).with_name("warping.json"))
+    path = write_text(out, report(rows, meta, warping) + "\n")
     if img_dir is not None:
         plots(rows, img_dir)
     return path

@@ -204,8 +204,10 @@ def test_committed_results_cover_the_design_and_the_page_is_their_report():
         assert {r.seed for r in rows if r.data == "simulated" and r.method == method} == set(design.cluster_seeds)
     null = [r for r in rows if r.shuffle > 0]
     assert len({(r.data_seed, r.shuffle) for r in null}) >= 400
+    warping_file = COMMITTED.parent / "warping.json"
+    warping = json.loads(warping_file.read_text()) if warping_file.exists() else None
     page = (ROOT / "docs" / "study.md").read_text()
-    assert page == study.report(rows, meta) + "\n"
+    assert page == study.report(rows, meta, warping) + "\n"
 
 
 # -- notebook 10: its graders and its panel ----------------------------------------------------------------
