@@ -46,7 +46,7 @@ import numpy as np
 from discrete_actions import baselines, control, outcomes, stability
 from discrete_actions import lsequences as lseq
 from discrete_actions.experiences import load
-from discrete_actions.pipeline import Config, Pipeline
+from discrete_actions.pipeline import Config, Pipeline, Tokens
 
 KS = (4, 6, 8, 10, 12)
 K_ARI = (6, 8, 12)
@@ -72,17 +72,17 @@ class FeaturePipeline(Pipeline):
 
     def alphabet(self, cfg: Config):
         def compute():
-            X, _, _ = self.sequences(cfg)
+            X = self.sequences(cfg).X
             return baselines.fit_features(X, cfg.k, cfg.seed, standardize=self.standardize)
 
         return self._cached("alphabet", cfg, compute)
 
     def tokens(self, cfg: Config):
         def compute():
-            _, _, scaler = self.sequences(cfg)
+            scaler = self.sequences(cfg).scaler
             windows, owner = lseq.tile(self.es, scaler, cfg.stride)
             labels = baselines.tokenize_features(windows, self.alphabet(cfg))
-            return labels, owner, outcomes.counts(labels, owner, self.es.n, cfg.k)
+            return Tokens(labels, owner, outcomes.counts(labels, owner, self.es.n, cfg.k))
 
         return self._cached("tokens", cfg, compute)
 

@@ -77,7 +77,8 @@ def test_same_seed_same_model_and_the_seed_is_used():
 
 def test_centroids_unscale_to_the_mean_physical_window_and_are_named():
     es = planted_set(seed=0, n_wheels=40, n_other=6, T=300)
-    X, starts, scaler = lseq.sample(es, L=20, M=400, seed=0)
+    seqs = lseq.sample(es, L=20, M=400, seed=0)
+    X, starts, scaler = seqs.X, seqs.starts, seqs.scaler
     model = baselines.fit_features(X, k=3, seed=0)
     labels = baselines.tokenize_features(X, model)
     raw = lseq.raw_windows(lseq.unwrapped(es), starts, 20)  # physical units, heading relative
@@ -92,7 +93,8 @@ def test_centroids_unscale_to_the_mean_physical_window_and_are_named():
 def test_the_planted_regions_come_through_the_downstream_stages():
     # The baseline in place of the DTW alphabet, then the unchanged tests of paper 2.3-2.4.
     es = planted_set(seed=0)
-    X, _, scaler = lseq.sample(es, L=20, M=300, seed=0)
+    seqs = lseq.sample(es, L=20, M=300, seed=0)
+    X, scaler = seqs.X, seqs.scaler
     model = baselines.fit_features(X, k=4, seed=0)
     windows, owner = lseq.tile(es, scaler)
     labels = baselines.tokenize_features(windows, model)
