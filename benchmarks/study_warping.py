@@ -111,7 +111,7 @@ def scores(X: np.ndarray, labels: np.ndarray, offs: np.ndarray, metric) -> dict[
             "offset_ari": float(adjusted_rand_score(tercile, found[bump]))}  # fmt: skip
 
 
-POPULATIONS = {"every onset": 0.0, "strong bumps (|change of v| > 30 mm/s)": 30.0}
+POPULATIONS = {"every onset": 0.0, "strong bumps (v changes by > 30 mm/s)": 30.0}
 
 
 def pooled(sets, offsets: str, strong: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -128,7 +128,7 @@ def main() -> None:
     ap.add_argument("--out", type=Path, default=Path("docs/study/warping.json"))
     args = ap.parse_args()
     t0 = time.perf_counter()
-    seeds = {"every onset": parse_seeds(args.seeds), "strong bumps (|change of v| > 30 mm/s)":
+    seeds = {"every onset": parse_seeds(args.seeds), "strong bumps (v changes by > 30 mm/s)":
              parse_seeds(args.strong_seeds)}  # fmt: skip
     cache = {s: load(args.data / f"seed-{s}.npz") for s in sorted(set().union(*seeds.values()))}
     results = []

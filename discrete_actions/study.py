@@ -482,12 +482,13 @@ def report(rows: Sequence[Row], meta: dict | None = None, warping: dict | None =
         "(written before measuring) are in `discrete_actions/study.py`'s docstring; the reading is in "
         "notebook 10.",
         "",
-        f"- command: `{meta.get('command') or 'unknown'}`",
+        f"- command: `{meta.get('command') or 'unknown'}` (`make study` runs it, then the report)",
         f"- simulated data seeds: {_seed_list(real_seeds)} ({len(real_seeds)}); control seeds: "
         f"{_seed_list(ctrl_seeds)} ({len(ctrl_seeds)}); parameter shuffles per seed: {design.get('shuffles', '-')}",
         f"- package version {meta.get('version', 'unknown')}, commit {meta.get('commit', 'unknown')}",
         f"- R = {design.get('randomizations', '-')} randomizations, M = {design.get('M', '-')}; "
         f"wall time {meta.get('seconds', '-')} s",
+        *([f"- {meta['note']}"] if meta.get("note") else []),
         "",
         "Defaults: L = 50, k = 8, full DTW, G = 6, alpha = 0.01, no correction, Config.seed 0. "
         "Each cell: median [min, max] over the data seeds.",
