@@ -260,3 +260,17 @@ def test_the_panel_draws_every_factor_and_measure(small):
     assert "engine/metric full DTW" in panel.message.value
     with pytest.raises(DiscreteActionsError, match="factor"):
         study_panel.values(rows, "M", "actions")
+
+
+def test_sweep_command_line_takes_features_and_control_data(tmp_path):
+    import argparse
+
+    parser = argparse.ArgumentParser()
+    sw.add_parser(parser.add_subparsers(dest="cmd"))
+    args = parser.parse_args(["sweep", "--seeds", "0-1", "--engine", "numba,features", "--data", "control",
+                              "--out", str(tmp_path)])  # fmt: skip
+    sweep, _ = sw.from_args(args)
+    assert sweep.engine == ("numba", "features") and sweep.data == "control"
+    bad = parser.parse_args(["sweep", "--seeds", "0", "--data", "smooth", "--out", str(tmp_path)])
+    with pytest.raises(DiscreteActionsError, match="--data must be one of"):
+        sw.from_args(bad)
