@@ -37,11 +37,11 @@ import numpy as np
 
 from . import actions as act
 from . import alphabet as alph
+from . import baselines, naming, outcomes
 from . import distinctive_experiences as dexp
 from . import lsequences as lseq
-from . import naming, outcomes
 from .checks import DiscreteActionsError, Seed, check_choice, check_int, check_random_state
-from .config import SCREENS, TESTS, Config
+from .config import FEATURES, SCREENS, TESTS, Config
 from .experiences import PARAM_RANGE, ExperienceSet
 from .lsequences import Sequences
 
@@ -74,7 +74,7 @@ class Result:
     """Everything the method found for one configuration."""
 
     config: Config
-    alphabet: alph.Alphabet
+    alphabet: alph.Alphabet | baselines.FeatureModel  # FeatureModel: engine features (issue 15)
     centroids_physical: np.ndarray  # (k, L, 5) heading change in deg, velocities in mm/s, deg/s
     centroid_tests: outcomes.CentroidTests  # the test ``config.test`` names, the one that screens
     signs: np.ndarray  # (n_controllers, k) '+', '-', '0'
@@ -200,10 +200,13 @@ class Pipeline:
         seed = np.random.SeedSequence([cfg.seed, 0])
         return self._cached("sequences", cfg, lambda: lseq.sample(self.es, cfg.L, cfg.M, seed))
 
-    def alphabet(self, cfg: Config) -> alph.Alphabet:
-        """The k centroids of a DTW k-means clustering of the L-sequences (paper 2.2)."""
+    def alphabet(self, cfg: Config) -> alph.Alphabet | baselines.FeatureModel:
+        """The k centroids of a DTW k-means clustering of the L-sequences (paper 2.2); with
+        ``engine="features"`` the summary-feature baseline's (issue 15), which reads the same."""
 
         def compute():
+            if cfg.engine == FEATURES:  # the summary-feature baseline (issue 15), not DTW
+                return baselines.fit_features(self.sequences(cfg).X, cfg.k, cfg.seed)
             return alph.fit(self.sequences(cfg).X, cfg.k, cfg.band, cfg.seed, cfg.max_iter, cfg.engine)
 
         return self._cached("alphabet", cfg, compute)
@@ -213,7 +216,11 @@ class Pipeline:
 
         def compute():
             windows, owner = lseq.tile(self.es, self.sequences(cfg).scaler, cfg.stride)
-            labels = alph.tokenize(windows, self.alphabet(cfg))
+            model = self.alphabet(cfg)
+            if isinstance(model, baselines.FeatureModel):
+                labels = baselines.tokenize_features(windows, model)
+            else:
+                labels = alph.tokenize(windows, model)
             return Tokens(labels, owner, outcomes.counts(labels, owner, self.es.n, cfg.k))
 
         return self._cached("tokens", cfg, compute)

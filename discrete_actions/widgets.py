@@ -252,7 +252,7 @@ class MethodPanel(Panel):
         pipe.check(cfg)
         if pipe.is_cached("alphabet", cfg):
             return pipe.run(cfg)
-        steps = (
+        steps: tuple[tuple[str, Callable[[Config], object]], ...] = (
             ("sampling the L-sequences", pipe.sequences),
             (f"clustering {cfg.M} L-sequences into k = {cfg.k} centroids with DTW k-means", pipe.alphabet),
             ("writing every experience in the new alphabet", pipe.tokens),
