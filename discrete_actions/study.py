@@ -57,10 +57,10 @@ import os
 import subprocess
 import sys
 import time
-from typing import Any
 from collections.abc import Iterable, Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
