@@ -52,7 +52,7 @@ _CONFIG_HELP: dict[str, tuple[Callable[[str], object], str]] = {
     "M": (int, "L-sequences sampled for clustering"),
     "k": (int, "number of centroids"),
     "band": (_band, "Sakoe-Chiba radius (0: Euclidean), or 'none' for full DTW"),
-    "engine": (str, "DTW engine (numba is fast, tslearn the reference)"),
+    "engine": (str, "alphabet engine: numba (fast DTW), tslearn (the reference DTW) or features (baseline)"),
     "grid": (int, "grid cells per axis"),
     "alpha": (float, "significance level"),
     "experience_alpha": (float, "distinctive-experience level"),
@@ -66,9 +66,9 @@ _CONFIG_HELP: dict[str, tuple[Callable[[str], object], str]] = {
 
 def _config_arguments(parser: argparse.ArgumentParser) -> None:
     # config, not pipeline: building the parser must not load the method (a second, for every command).
-    from .config import CORRECTIONS, ENGINES, SCREENS, TESTS, Config
+    from .config import ALPHABET_ENGINES, CORRECTIONS, SCREENS, TESTS, Config
 
-    choices = {"engine": ENGINES, "correction": CORRECTIONS, "test": TESTS, "screen": SCREENS}
+    choices = {"engine": ALPHABET_ENGINES, "correction": CORRECTIONS, "test": TESTS, "screen": SCREENS}
     defaults = Config()
     for name, (kind, text) in _CONFIG_HELP.items():
         default = getattr(defaults, name)

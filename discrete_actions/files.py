@@ -444,12 +444,16 @@ def write_set(
     return [folder / n for n in names] + [folder / manifest_name]
 
 
+PACKAGE_DIRS = {"notebooks": "notebooks", "data": "data", "study": "docs/study"}  # as in pyproject.toml
+
+
 def package_dir(name: str) -> Path:
-    """The folder of the package's ``notebooks`` or ``data``: inside an installed wheel, or in
-    the source checkout this module belongs to (an editable install)."""
-    if name not in ("notebooks", "data"):
-        raise DiscreteActionsError(f"name must be 'notebooks' or 'data', got {name!r}")
+    """The folder of the package's ``notebooks``, ``data`` or ``study`` (the committed study
+    results notebook 10 reads): inside an installed wheel, or in the source checkout this module
+    belongs to (an editable install)."""
+    if name not in PACKAGE_DIRS:
+        raise DiscreteActionsError(f"name must be one of {', '.join(map(repr, PACKAGE_DIRS))}, got {name!r}")
     try:
         return Path(str(importlib.resources.files(f"discrete_actions._{name}")))
     except ModuleNotFoundError:
-        return Path(__file__).resolve().parents[1] / name
+        return Path(__file__).resolve().parents[1] / PACKAGE_DIRS[name]

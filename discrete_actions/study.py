@@ -66,12 +66,11 @@ import numpy as np
 
 from . import __version__
 from .checks import DiscreteActionsError, check_int
+from .config import CORRECTIONS, METHODS, Config
 from .files import write_text
 
 STUDY_SCHEMA = "discrete-actions/study/1"
-METHODS = ("paper", "all-centroids")
-CORRECTIONS = ("none", "holm", "bh")
-DEFAULTS = {"L": 50, "k": 8, "band": None, "engine": "numba", "grid": 6, "seed": 0, "correction": "none"}
+DEFAULTS = {name: getattr(Config(), name) for name in ("L", "k", "band", "engine", "grid", "seed", "correction")}
 ENGINE_LEVELS = {"full DTW": ("numba", None), "band 5": ("numba", 5), "Euclidean (band 0)": ("numba", 0),
                  "features": ("features", None)}  # fmt: skip
 MARGIN = 0.2  # ARI, criteria (a), (b) and the k rule
@@ -691,8 +690,8 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 
 # The CI version (tests/test_study.py): the same chain on tiny sets.
-CHEAP: dict[str, Any] = dict(ks=(4, 6, 8), Ls=(25, 50), grids=(4, 6), cluster_seeds=(0, 1), ari_ks=(4, 6, 8), bands=(0,), M=200,
-             wheels=24, null=4, open_space=4, durations=(10.0, 10.0))  # fmt: skip
+CHEAP: dict[str, Any] = dict(ks=(4, 6, 8), Ls=(25, 50), grids=(4, 6), cluster_seeds=(0, 1), ari_ks=(4, 6, 8),
+                             bands=(0,), M=200, wheels=24, null=4, open_space=4, durations=(10.0, 10.0))  # fmt: skip
 
 
 if __name__ == "__main__":

@@ -28,10 +28,9 @@ COLOURS = ("#8fb8de", "#f4b183")
 
 def committed_results() -> Path:
     """The study's committed results.csv: shipped with the package, or docs/study/ of the checkout."""
-    for path in (package_dir("data") / "study_results.csv",
-                 Path(__file__).resolve().parents[1] / "docs" / "study" / "results.csv"):  # fmt: skip
-        if path.exists():
-            return path
+    path = package_dir("study") / "results.csv"
+    if path.exists():
+        return path
     raise DiscreteActionsError("the study's results.csv is not found: run `make study` in the repository")
 
 
