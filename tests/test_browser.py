@@ -69,7 +69,7 @@ def lab(tmp_path_factory):
     work = base / "notebooks"
     work.mkdir()
     for name in ("01_the_robot.ipynb", "03_dynamic_time_warping.ipynb", "04_the_alphabet.ipynb",
-                 "07_discrete_actions.ipynb"):  # fmt: skip
+                 "07_discrete_actions.ipynb", "10_what_the_method_can_and_cannot_tell.ipynb"):  # fmt: skip
         shutil.copy(ROOT / "notebooks" / name, work / name)
     config = base / "config"
     (config / "labconfig").mkdir(parents=True)
@@ -300,4 +300,26 @@ def test_alphabet_panel_reclusters_and_keeps_its_centroid_picture(lab, browser):
     assert pictures()[1] != strip6 and pictures()[0] == centroids6
     assert images.count() == 2  # redrawn in place, not appended
     panel.screenshot(path=str(SHOTS / "alphabet_panel.png"))
+    page.close()
+
+
+def test_study_panel_follows_factor_and_measure(lab, browser):
+    from discrete_actions import study, study_panel
+
+    url, _ = lab
+    rows = study.read(study_panel.committed_results())
+    expect = {(f, m): study_panel.summary(rows, f, m) for f, m in (("k", "actions"), ("L", "actions"), ("L", "recall"))}
+    assert len(set(expect.values())) == 3, "the committed results must give three different answers"
+    page = open_and_run(browser, url, "10_what_the_method_can_and_cannot_tell.ipynb")
+    panel = panel_of(page, "measure")
+    wait_for_message(page, panel, expect[("k", "actions")])
+    first = image(panel)
+    assert first.startswith("data:image/png")
+    panel.locator("select").first.select_option(label="L")
+    wait_for_message(page, panel, expect[("L", "actions")])
+    second = image(panel)
+    assert second != first
+    panel.locator("select").nth(1).select_option(label="recall")
+    wait_for_message(page, panel, expect[("L", "recall")])
+    assert image(panel) not in (first, second)
     page.close()
