@@ -282,6 +282,8 @@ def _reproduce(args: argparse.Namespace) -> int:
     methods = _methods(args)  # a flag conflict is an error before any work
     cfg = _config(args)
     out = check_out_dir(args.out, "--out")  # before the work, not after it
+    if (out / "sweep.json").exists():  # a sweep's folder: its files are never mixed with a result set
+        raise DiscreteActionsError(f"--out {args.out!r} holds a sweep (sweep.json); choose another folder")
     t0 = time.perf_counter()
     es = _data(args.data)
     pipe = Pipeline(es)

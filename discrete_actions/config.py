@@ -13,7 +13,7 @@ the screen, the two steps in which they differ:
   centroids it calls ``+`` for the wheels controller go on to the grid. The G-test is far too
   confident, but as a screen it never looks at the parameters, so the KL test stays valid.
 - ``all-centroids`` (the default): the experience-level randomization test, and every
-  centroid goes on to the grid (the valid test has too little power to screen: METHOD 4).
+  centroid goes on to the grid (the valid test has too little power to screen: docs/method.md, "Distinctive outcomes").
 
 ``Config(method=m)`` takes the method's test and screen; ``test`` or ``screen`` given beside
 it change that one step (a variant, e.g. the paper's screen with the valid test; notebook 05)
@@ -45,11 +45,19 @@ METHOD_TEXT = {
 
 
 def band_label(band: int | None) -> str:
-    """What a DTW ``band`` means, for every place that prints a configuration (METHOD 3):
-    ``full DTW`` (None), ``Euclidean (band 0)``, else ``Sakoe-Chiba band r``."""
+    """What a DTW ``band`` means, for every place that prints a configuration (docs/method.md,
+    "L-sequences and the alphabet"): ``full DTW`` (None), ``Euclidean (band 0)``, else ``Sakoe-Chiba band r``."""
     if band is None:
         return "full DTW"
     return "Euclidean (band 0)" if band == 0 else f"Sakoe-Chiba band {band}"
+
+
+def alphabet_label(engine: str, band: int | None) -> str:
+    """What made the alphabet: DTW with ``band_label`` (and its engine), or the summary-feature
+    baseline, which has no DTW at all (issue 15)."""
+    if engine == FEATURES:
+        return "summary features (k-means on window means and standard deviations, no DTW)"
+    return f"{band_label(band)} ({engine} engine)"
 
 
 @dataclass(frozen=True)
@@ -65,6 +73,8 @@ class Config:
     engine: str = "numba"  # DTW engine: numba (fast) or tslearn (the reference); or features (baselines.py)
     method: str = "all-centroids"  # a named method: it fixes test and screen (module docstring)
     # None: the method's. After construction both are always a str (what runs).
+    # The ignores: the field is declared str (what every reader gets), its default None is replaced
+    # by the method's value in __post_init__, so no Config ever holds None.
     test: str = None  # type: ignore[assignment]
     screen: str = None  # type: ignore[assignment]  # which centroids go on to the parameter analysis
     alpha: float = 0.01

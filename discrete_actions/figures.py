@@ -359,7 +359,7 @@ SWEEP_MEASURES = (
 def sweep_distributions(rows: Sequence, shuffle: int = 0) -> plt.Figure:
     """How the methods of a sweep (``sweep.run(...)`` rows) spread over its data seeds: one
     panel per measure (actions, distinct names, mean experience purity and recall against the
-    world's truth, METHOD 8), one row of points per method, each point a (seed, setting).
+    world's truth, docs/method.md, "Naming"), one row of points per method, each point a (seed, setting).
     ``shuffle`` 0 is the real data; a shuffle's rows are the null data sets."""
     mine = [r for r in rows if r.shuffle == shuffle]
     methods = sorted({r.method for r in mine}, key=lambda m: (m != "paper", m))  # the paper's first

@@ -7,7 +7,7 @@ another controller), and d = p(C | P) - p(C | not P).
 The windows of one experience are not independent, so the default test randomizes over whole
 experiences: the controller labels are shuffled among the experiences R times and d is
 recomputed (Cohen, *Empirical Methods for AI*). The sign test is two one-sided randomization
-tests (METHOD section 4, revised),
+tests (docs/method.md, "Distinctive outcomes"),
 
     p+ = (1 + #{d* >= d}) / (1 + R),   p- = (1 + #{d* <= d}) / (1 + R),   p = min(1, 2 min(p+, p-)),
 
@@ -41,7 +41,7 @@ class CentroidTests:
     """Per controller (rows, ``controllers`` order) and centroid (columns): d and p-values.
 
     ``p`` is the two-sided p-value. For the randomization test, ``p_plus`` and ``p_minus`` are
-    its two one-sided p-values (p = min(1, 2 min(p+, p-)), METHOD section 4); for the G-test
+    its two one-sided p-values (p = min(1, 2 min(p+, p-)), docs/method.md, "Distinctive outcomes"); for the G-test
     they are None and the sign is the sign of d.
     """
 
@@ -178,7 +178,8 @@ def shares(n: np.ndarray, controller: np.ndarray, name: str) -> tuple[np.ndarray
 
 def best_p_value(K: int, n_P: int, n: int) -> float:
     """The smallest one-sided p any experience-level test can give an outcome seen in ``K``
-    runs, all of them run with one controller that has ``n_P`` of the ``n`` runs (METHOD 4).
+    runs, all of them run with one controller that has ``n_P`` of the ``n`` runs
+    (docs/method.md, "Distinctive outcomes").
 
     Shuffling the controller labels puts all K runs under that controller with probability
     C(n_P, K) / C(n, K), the hypergeometric probability of K successes in K draws; no

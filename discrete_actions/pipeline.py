@@ -271,7 +271,7 @@ class Pipeline:
         causes (open_space drives forward, null sits still) can have d <= 0 although some
         wheels parameters cause it reliably. The KL test is the test of whether the
         parameters cause C; the screen never looks at them, so that test stays valid
-        whichever screen is used (METHOD 4).
+        whichever screen is used (docs/method.md, "Distinctive outcomes").
         """
         if cfg.screen == "all":
             return np.arange(ct.d.shape[1])

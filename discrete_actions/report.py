@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from .checks import DiscreteActionsError
-from .config import METHOD_TEXT, METHODS, TESTS, Config, band_label
+from .config import METHOD_TEXT, METHODS, TESTS, Config, alphabet_label
 from .experiences import ExperienceSet
 from .files import atomic_write, write_set
 from .pipeline import Result
@@ -120,7 +120,7 @@ def settings_line(cfg: Config) -> str:
     """Every setting of ``cfg`` in one sentence, saying what ran (the method, the DTW band)."""
     return (
         f"Method: {cfg.method_label} (test = {cfg.test}, screen = {cfg.screen}). "
-        f"Settings: L = {cfg.L}, M = {cfg.M}, k = {cfg.k}, DTW = {band_label(cfg.band)}, "
+        f"Settings: L = {cfg.L}, M = {cfg.M}, k = {cfg.k}, alphabet = {alphabet_label(cfg.engine, cfg.band)}, "
         f"grid = {cfg.grid} x {cfg.grid}, alpha = {cfg.alpha}, experience alpha = {cfg.experience_alpha}, "
         f"correction = {cfg.correction}, R = {cfg.randomizations}, seed = {cfg.seed}."
     )
@@ -184,6 +184,12 @@ def _body(result: Result, es: ExperienceSet, level: str = "##", figures: str = "
         "",
     ]
     head = truth.headline(result, es)
+    if es.contact is None:  # a schema-1 file: the truth cannot tell a blocked run (data/README.md)
+        lines += [
+            "Contact is unknown in this data file (schema 1): each run's true motion is computed as if the "
+            "robot never touched anything, so a blocked run is not recognised as blocked.",
+            "",
+        ]
     if acts:
         names = sorted({a.label for a in acts})
         agree = sum(a.agree for a in acts)
@@ -196,15 +202,16 @@ def _body(result: Result, es: ExperienceSet, level: str = "##", figures: str = "
             f"(mean cell purity {sum(a.purity for a in acts) / len(acts):.0%}; command and outcome names agree "
             f"for {agree} of {len(acts)}, by construction where the robot is not blocked).",
             "",
-            "| action (from commands) | outcome (from centroid) | centroid | p | D | experiences | experience purity "
-            "| recall | cell purity | Holm | BH | cells |",
-            "|---|---|---|---|---|---|---|---|---|---|---|---|",
+            "| action (from commands) | outcome (from centroid) | centroid | p | D | distinctive (all cells) "
+            "| experiences (in its cells) | experience purity | recall | cell purity | Holm | BH | cells |",
+            "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
         ]
         for a, sc, holm, bh in zip(acts, head.scores, head.survives_holm, head.survives_bh):
             cells = "; ".join(f"r {c.r[0]:g}..{c.r[1]:g}, l {c.l[0]:g}..{c.l[1]:g}" for c in a.cells)
             lines.append(
                 f"| {a.label} | {a.outcome_label} | C{a.centroid} | {a.p_value:.2g} | {a.D:.2f} "
-                f"| {a.n_experiences} | {_mean([sc.experience_purity])} | {_mean([sc.recall])} | {a.purity:.0%} "
+                f"| {a.n_experiences} | {len(sc.experiences)} | {_mean([sc.experience_purity])} | {_mean([sc.recall])} "
+                f"| {a.purity:.0%} "
                 f"| {'yes' if holm else 'no'} | {'yes' if bh else 'no'} | {cells} |"
             )
     else:

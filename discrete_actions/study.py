@@ -208,6 +208,7 @@ def run(design: Design, out: str | os.PathLike, workers: int | None = 2, progres
             "commit": _git_commit(), "seconds": round(time.perf_counter() - t0, 1)}  # fmt: skip
     old = _read_meta(root / "study.json")
     if old is not None and old.get("design") == meta["design"]:  # a resume: the wall time adds up
+        # the ignore: meta is a dict of mixed JSON values; "seconds" was set to a float just above
         meta["seconds"] = round(float(meta["seconds"]) + float(old.get("seconds", 0.0)), 1)  # type: ignore[arg-type]
     write_text(root / "study.json", json.dumps(meta, indent=1) + "\n")
     return path

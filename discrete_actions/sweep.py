@@ -431,8 +431,8 @@ def _simulate_job(sweep: Sweep, data_seed: int) -> TaskOutcome:
 def _truth_scores(actions, result, es, truth) -> tuple[float | None, float | None]:
     """Mean experience purity and recall of ``actions`` against the world truth.
 
-    They come from ``discrete_actions.truth`` (METHOD section 8). Until that module exists in
-    this installation both are None (empty cells), never a stand-in figure.
+    They come from ``discrete_actions.truth`` (docs/method.md, "Naming"); without actions (or
+    without the truth) both are None (empty cells), never a stand-in figure.
     """
     if not actions or truth is None:
         return None, None
@@ -579,6 +579,10 @@ def prepare(out: str | os.PathLike, sweep: Sweep, force: bool = False) -> Layout
             )
         _clear(lay, keep_data=old.get("settings", {}).get("durations") is not None
                and all(old["settings"].get(k) == v for k, v in sweep.data_settings().items()))  # fmt: skip
+    elif (lay.root / "MANIFEST.json").exists():  # another command's result set: never mixed, not even with --force
+        raise DiscreteActionsError(
+            f"--out {str(lay.root)!r} holds the results of another command (MANIFEST.json); choose another DIR"
+        )
     elif lay.root.exists() and any(lay.root.iterdir()) and not force:
         raise DiscreteActionsError(
             f"--out {str(lay.root)!r} is not empty and holds no sweep.json; choose another DIR or use --force"

@@ -1,4 +1,4 @@
-"""The world's truth: what each run really did, and how well an action matches it (METHOD 8).
+"""The world's truth: what each run really did, and how well an action matches it (docs/method.md, "Naming").
 
 The paper's robot had no ground truth (paper 3.2 names its actions by eye). Ours has the
 simulator's true pose, which the robot never sees. Naming an action's outcome from its
@@ -6,7 +6,7 @@ centroid's velocities is no check: those are encoder odometry of the commanded w
 outcome name and the command name agree by construction whenever the robot is not blocked.
 This module names each run from its *true* motion instead and scores the actions against it.
 
-True motion of a run (METHOD section 8, revised):
+True motion of a run (docs/method.md, "Naming"):
 
 - per tick step t -> t + 1, the forward speed v = (dx, dy) . (cos theta, sin theta) / dt, theta
   halfway between the two headings (the chord of an arc points there), and the turn rate
@@ -33,7 +33,7 @@ an empty denominator is NaN (nothing to measure, not 0 or 1). Cell purity, the s
 action's cells whose centre command has its name, is secondary: a one-cell action is pure by
 construction.
 
-Multiple comparisons (``survivors``, METHOD section 6): the paper corrects nothing; the
+Multiple comparisons (``survivors``, docs/method.md, "When an action is discrete"): the paper corrects nothing; the
 headline says for each tested centroid whether its KL test survives Holm's and
 Benjamini-Hochberg's corrections across all tested centroids.
 """
@@ -73,7 +73,7 @@ class TrueMotion(NamedTuple):
 def true_motion(pose: np.ndarray, contact: np.ndarray | None, dt: float, wheelbase: float) -> TrueMotion:
     """The true motion of one run from its (T, 3) ``pose`` (x, y in m, theta in rad) and its
     (T,) boolean ``contact`` (None: unknown, taken as no contact), ticks ``dt`` seconds apart,
-    for a robot with ``wheelbase`` in m. See the module docstring for the rule (METHOD 8).
+    for a robot with ``wheelbase`` in m. See the module docstring for the rule (docs/method.md, "Naming").
     """
     dt = check_float("dt", dt, 0.0, 10.0, open_lo=True)
     wheelbase = check_float("wheelbase", wheelbase, 0.0, 10.0, open_lo=True)
@@ -125,13 +125,13 @@ def true_motions(es: ExperienceSet, wheelbase: float | None = None) -> tuple[Tru
 
 
 def true_motion_names(es: ExperienceSet, wheelbase: float | None = None) -> np.ndarray:
-    """(n,) str: the true motion name of every experience, ``blocked`` included (METHOD 8)."""
+    """(n,) str: the true motion name of every experience, ``blocked`` included (docs/method.md, "Naming")."""
     return np.array([m.name for m in true_motions(es, wheelbase)], dtype=_NAME_DTYPE)
 
 
 @dataclass(frozen=True)
 class ActionScore:
-    """One action against the world's truth (METHOD 8; NaN where a share has nothing to count).
+    """One action against the world's truth (docs/method.md, "Naming"; NaN where a share has nothing to count).
 
     experiences: data-set indices of the distinctive wheels experiences of its centroid whose
     parameters lie in its cells; experience_purity: the share of them whose true motion is the
@@ -184,7 +184,8 @@ class Survivors:
 
 def survivors(p_values: np.ndarray, alpha: float = 0.01) -> Survivors:
     """Which of the raw KL p-values of the tested centroids stay below ``alpha`` after Holm's
-    and after Benjamini-Hochberg's correction over all of them (``actions.adjust``; METHOD 6).
+    and after Benjamini-Hochberg's correction over all of them (``actions.adjust``; docs/method.md,
+    "When an action is discrete").
     """
     alpha = check_alpha(alpha)
     p = np.asarray(p_values, dtype=float)
@@ -195,7 +196,8 @@ def survivors(p_values: np.ndarray, alpha: float = 0.01) -> Survivors:
 
 @dataclass(frozen=True)
 class Headline:
-    """What the headline says of each action of a result beyond its own test (METHOD 6, 8):
+    """What the headline says of each action of a result beyond its own test (docs/method.md,
+    "When an action is discrete" and "Naming"):
     its scores against the world's truth and whether its KL test survives each correction
     across the tested centroids. ``scores`` and the two flags are in ``result.actions`` order."""
 

@@ -277,7 +277,7 @@ def test_alphabet_panel_reclusters_and_keeps_its_centroid_picture(lab, browser):
     pipe = Pipeline(load_shipped())
 
     def expected(k: int) -> str:
-        return f"L = 50, k = {k}: inertia {pipe.run(Config(k=k)).alphabet.inertia:.1f}"
+        return f"L = 50, k = {k}, full DTW: inertia {pipe.run(Config(k=k)).alphabet.inertia:.1f}"
 
     page = open_and_run(browser, url, "04_the_alphabet.ipynb")
     panel = panel_of(page, "k (centroids)")

@@ -57,7 +57,12 @@ def test_bad_method_names_the_field(bad):
 def test_band_label_says_what_ran(band, text):
     assert band_label(band) == text
     line = report.settings_line(Config(band=band))
-    assert f"DTW = {text}" in line and "none (full DTW)" not in line
+    assert f"alphabet = {text} (numba engine)" in line and "none (full DTW)" not in line
+
+
+def test_the_settings_line_names_the_features_engine_not_dtw():
+    line = report.settings_line(Config(engine="features"))
+    assert "alphabet = summary features" in line and "no DTW" in line and "full DTW" not in line
 
 
 # -- the method run and reported -----------------------------------------------------------------------
@@ -118,7 +123,7 @@ def test_summary_reports_the_truth_scores_and_both_signs(both):
     assert text.startswith("# Discrete actions found: paper method")
     assert "| experience purity | recall | cell purity | Holm | BH |" in text
     assert "mean experience purity" in text and "survive Holm" in text
-    assert "DTW = Sakoe-Chiba band 3" in text
+    assert "alphabet = Sakoe-Chiba band 3" in text
     rows = [line for line in text.splitlines() if line.startswith("| C") and "rand " in line]
     assert len(rows) == 4 and all(" / G " in r for r in rows)
 
@@ -221,3 +226,33 @@ def test_sweep_distributions_puts_the_paper_first_and_skips_missing_scores():
     purity = fig.axes[2].collections[0].get_offsets()  # the None score is left out
     assert list(purity[:, 0]) == [0.9]
     plt.close(fig)
+
+
+def test_reproduce_and_sweep_never_share_a_folder(planted_file, tmp_path, capsys):
+    """A reproduce set (MANIFEST.json) and a sweep (sweep.json) are never mixed in one folder."""
+    sweep_dir = tmp_path / "s"
+    sweep_dir.mkdir()
+    (sweep_dir / "sweep.json").write_text("{}")
+    assert main(["reproduce", "--data", str(planted_file), *CHEAP_ARGS, "--out", str(sweep_dir)]) == 2
+    assert "holds a sweep (sweep.json)" in capsys.readouterr().err
+    assert sorted(p.name for p in sweep_dir.iterdir()) == ["sweep.json"]  # nothing written
+    rep = tmp_path / "r"
+    assert main(["reproduce", "--data", str(planted_file), *CHEAP_ARGS, "--method", "paper", "--out", str(rep)]) == 0
+    before = sorted(p.name for p in rep.iterdir())
+    capsys.readouterr()
+    for force in ([], ["--force"]):
+        assert main(["sweep", "--seeds", "0", "--wheels", "4", "--null", "1", "--open-space", "1", *force,
+                     "--no-progress", "--out", str(rep)]) == 2  # fmt: skip
+        assert "holds the results of another command (MANIFEST.json)" in capsys.readouterr().err
+    assert sorted(p.name for p in rep.iterdir()) == before and read_set(rep)  # still whole
+
+
+def test_a_schema_1_set_says_its_truth_is_computed_without_contact(planted_file):
+    from discrete_actions.experiences import load
+    from discrete_actions.pipeline import Pipeline
+
+    es = load(planted_file)
+    assert es.contact is None  # the planted set has no truth fields: it is written as schema 1
+    result = Pipeline(es).run(Config(L=20, M=300, k=4, band=3, randomizations=500))
+    text = report.summary_markdown(result, es)
+    assert "Contact is unknown in this data file (schema 1)" in text

@@ -34,7 +34,7 @@ BAD_VALUES = [
     ("k", 0, "k must be in [1, 10000], got 0"),
     ("L", False, "L must be in [2, 100000], got False (a boolean)"),
     ("band", "none", "band must be in [0, 29] or null, got 'none' (a string)"),
-    ("engine", 3, "engine must be one of 'numba', 'tslearn', got 3 (an integer)"),
+    ("engine", 3, "engine must be one of 'numba', 'tslearn', 'features', got 3 (an integer)"),
     ("seed", -1, "seed must be in [0, inf), got -1"),
 ]
 

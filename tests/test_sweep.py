@@ -107,7 +107,7 @@ def test_method_values_map_to_the_configs():
         sw.method_fields("both")
     from discrete_actions import actions, alphabet
 
-    assert sw.ENGINES == alphabet.ENGINES and sw.CORRECTIONS == actions.CORRECTIONS
+    assert sw.ALPHABET_ENGINES == (*alphabet.ENGINES, "features") and sw.CORRECTIONS == actions.CORRECTIONS
 
 
 def test_two_loky_workers_and_a_dask_cluster_give_the_same_results(reference, tmp_path):
