@@ -59,7 +59,7 @@ from scipy.signal import lfilter
 from . import __version__
 from .checks import DiscreteActionsError, check_float, check_int
 from .controllers import CONTROLLERS
-from .experiences import DURATION_RANGE, PARAM_RANGE, ExperienceSet
+from .experiences import DURATION_RANGE, PARAM_RANGE, ExperienceSet, check_plan
 from .robot import CHANNEL_UNITS, CHANNELS, DT, MAX_WHEEL_SPEED, RobotSpec
 
 KIND = "smooth-control"
@@ -161,20 +161,7 @@ def smooth_set(
     Same controller mix and plan as ``experiences.collect`` (paper 3.1); every channel a smooth
     function of the command plus noise. The same ``seed`` gives the same set, bit for bit.
     """
-    seed = check_int("seed", seed, 0)
-    counts = {
-        "wheels": check_int("n_wheels", n_wheels, 0, 100_000),
-        "null": check_int("n_null", n_null, 0, 100_000),
-        "open_space": check_int("n_open_space", n_open_space, 0, 100_000),
-    }
-    if sum(counts.values()) == 0:
-        raise DiscreteActionsError("the experience set is empty: n_wheels + n_null + n_open_space must be at least 1")
-    lo, hi = (check_float("param_range", v, -MAX_WHEEL_SPEED, MAX_WHEEL_SPEED) for v in param_range)
-    if lo > hi:
-        raise DiscreteActionsError(f"param_range must be (low, high) with low <= high, got {param_range!r}")
-    dlo, dhi = (check_float("duration_range", v, *DURATION_RANGE) for v in duration_range)
-    if dlo > dhi:
-        raise DiscreteActionsError(f"duration_range must be (low, high) with low <= high, got {duration_range!r}")
+    seed, counts, (lo, hi), (dlo, dhi) = check_plan(seed, n_wheels, n_null, n_open_space, param_range, duration_range)
     spec = spec or ControlSpec()
     if not isinstance(spec, ControlSpec):
         raise DiscreteActionsError(f"spec must be a ControlSpec, got {type(spec).__name__}")

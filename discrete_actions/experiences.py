@@ -286,6 +286,33 @@ def record(sim: Simulator, controller: Controller, duration: float) -> Recording
     )
 
 
+def check_plan(
+    seed: int,
+    n_wheels: int,
+    n_null: int,
+    n_open_space: int,
+    param_range: tuple[float, float],
+    duration_range: tuple[float, float],
+) -> tuple[int, dict[str, int], tuple[float, float], tuple[float, float]]:
+    """The arguments of an experience set's plan (``collect``, ``control.smooth_set``), checked:
+    (seed, runs per controller, (low, high) wheel speeds, (low, high) durations)."""
+    seed = check_int("seed", seed, 0)
+    counts = {
+        "wheels": check_int("n_wheels", n_wheels, 0, 100_000),
+        "null": check_int("n_null", n_null, 0, 100_000),
+        "open_space": check_int("n_open_space", n_open_space, 0, 100_000),
+    }
+    if sum(counts.values()) == 0:
+        raise DiscreteActionsError("the experience set is empty: n_wheels + n_null + n_open_space must be at least 1")
+    lo, hi = (check_float("param_range", v, -MAX_WHEEL_SPEED, MAX_WHEEL_SPEED) for v in param_range)
+    if lo > hi:
+        raise DiscreteActionsError(f"param_range must be (low, high) with low <= high, got {param_range!r}")
+    dlo, dhi = (check_float("duration_range", v, *DURATION_RANGE) for v in duration_range)
+    if dlo > dhi:
+        raise DiscreteActionsError(f"duration_range must be (low, high) with low <= high, got {duration_range!r}")
+    return seed, counts, (lo, hi), (dlo, dhi)
+
+
 def collect(
     seed: int = 0,
     n_wheels: int = 96,
@@ -302,20 +329,7 @@ def collect(
     uniformly from ``param_range``; each run lasts a uniform random time in ``duration_range``.
     The same ``seed`` gives the same set, bit for bit, on one machine.
     """
-    seed = check_int("seed", seed, 0)
-    counts = {
-        "wheels": check_int("n_wheels", n_wheels, 0, 100_000),
-        "null": check_int("n_null", n_null, 0, 100_000),
-        "open_space": check_int("n_open_space", n_open_space, 0, 100_000),
-    }
-    if sum(counts.values()) == 0:
-        raise DiscreteActionsError("the experience set is empty: n_wheels + n_null + n_open_space must be at least 1")
-    lo, hi = (check_float("param_range", v, -400.0, 400.0) for v in param_range)
-    if lo > hi:
-        raise DiscreteActionsError(f"param_range must be (low, high) with low <= high, got {param_range!r}")
-    dlo, dhi = (check_float("duration_range", v, *DURATION_RANGE) for v in duration_range)
-    if dlo > dhi:
-        raise DiscreteActionsError(f"duration_range must be (low, high) with low <= high, got {duration_range!r}")
+    seed, counts, (lo, hi), (dlo, dhi) = check_plan(seed, n_wheels, n_null, n_open_space, param_range, duration_range)
     pen = pen or PenSpec()
     robot = robot or RobotSpec()
 
