@@ -70,7 +70,13 @@ from pathlib import Path
 import numpy as np
 
 from .checks import DiscreteActionsError, check_choice, check_float, check_int
-from .config import ALPHABET_ENGINES, CORRECTIONS, FEATURES, METHODS  # no numerical library: `sweep --help` stays fast
+from .config import (
+    ALPHABET_ENGINES,
+    CORRECTIONS,
+    FEATURES,
+    METHODS,
+    Config,
+)  # no numerical library: `sweep --help` stays fast
 from .files import write_text
 
 SCHEMA = "discrete-actions/sweep/1"
@@ -1146,23 +1152,34 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     a = p.add_argument
+    d = Config()  # the defaults' one home: each option's default is Config's
     a("--seeds", required=True, help="data seeds: inclusive ranges and/or commas, e.g. 0-9,20,31")
-    a("--seed", default="0", help="S: the pipeline's Config.seed and the shuffles' root seed (default 0)")
+    a(
+        "--seed",
+        default=str(d.seed),
+        help=f"S: the pipeline's Config.seed and the shuffles' root seed (default {d.seed})",
+    )
     a("--shuffles", default="0", help="parameter shuffles per data set, a negative control (default 0)")
-    a("--method", default="all-centroids", help="paper and/or all-centroids (default all-centroids)")
-    a("--k", default="8", help="numbers of centroids (default 8)")
-    a("--L", default="50", help="L-sequence lengths (default 50)")
-    a("--M", default="2400", help="L-sequences sampled for clustering (default 2400)")
-    a("--band", default="none", help="Sakoe-Chiba radii, or none for full DTW (default none)")
+    a("--method", default=d.method, help=f"paper and/or all-centroids (default {d.method})")
+    a("--k", default=str(d.k), help=f"numbers of centroids (default {d.k})")
+    a("--L", default=str(d.L), help=f"L-sequence lengths (default {d.L})")
+    a("--M", default=str(d.M), help=f"L-sequences sampled for clustering (default {d.M})")
+    band = "none" if d.band is None else str(d.band)
+    a("--band", default=band, help=f"Sakoe-Chiba radii, or none for full DTW (default {band})")
     a(
         "--engine",
-        default="numba",
-        help="DTW engines numba, tslearn; or features, the summary-feature baseline (--band none) (default numba)",
+        default=d.engine,
+        help=f"DTW engines numba, tslearn; or features, the summary-feature baseline (--band none) "
+        f"(default {d.engine})",
     )
-    a("--grid", default="6", help="grid cells per axis (default 6)")
-    a("--correction", default="none", help="none, holm and/or bh (default none)")
-    a("--alpha", default="0.01", help="significance levels (default 0.01)")
-    a("--randomizations", default="5000", help="randomizations R (default 5000; smaller for a quick look)")
+    a("--grid", default=str(d.grid), help=f"grid cells per axis (default {d.grid})")
+    a("--correction", default=d.correction, help=f"none, holm and/or bh (default {d.correction})")
+    a("--alpha", default=str(d.alpha), help=f"significance levels (default {d.alpha})")
+    a(
+        "--randomizations",
+        default=str(d.randomizations),
+        help=f"randomizations R (default {d.randomizations}; smaller for a quick look)",
+    )
     a("--wheels", default="96", help="wheels runs per simulated set (default 96, the paper's)")
     a("--null", default="12", help="null runs per simulated set (default 12)")
     a("--open-space", default="12", help="open-space runs per simulated set (default 12)")
