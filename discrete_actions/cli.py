@@ -32,6 +32,25 @@ def _nonneg_int(text: str) -> int:
     return v
 
 
+def _param_range(text: str) -> tuple[float, float]:
+    """LOW,HIGH in mm/s: the range each wheels run's r and l are drawn from (paper 3.1:
+    -100,200). The bounds are checked against the motors here, the order too, so the error
+    names the option as typed."""
+    from .experiences import MAX_WHEEL_SPEED
+
+    parts = text.split(",")
+    try:
+        lo, hi = (float(v) for v in parts)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be LOW,HIGH in mm/s (e.g. -100,200), got {text!r}") from None
+    limit = float(MAX_WHEEL_SPEED)
+    if not all(-limit <= v <= limit for v in (lo, hi)):  # also refuses nan and inf
+        raise argparse.ArgumentTypeError(f"each bound must be in [{-limit:g}, {limit:g}] mm/s, got {text!r}")
+    if lo >= hi:
+        raise argparse.ArgumentTypeError(f"LOW must be below HIGH, got {text!r}")
+    return lo, hi
+
+
 def _band(text: str) -> int | None:
     if text.lower() == "none":
         return None
@@ -106,6 +125,8 @@ def _methods(args: argparse.Namespace) -> tuple[str, ...]:
 
 
 def build_parser() -> argparse.ArgumentParser:
+    from .experiences import PARAM_RANGE  # the range's one home (and simulate's default)
+
     parser = argparse.ArgumentParser(
         prog="python -m discrete_actions",
         description="Learn a robot's discrete actions from its experience (King & Oates 2001).",
@@ -117,6 +138,10 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--wheels", type=_nonneg_int, default=96, help="wheels(r, l) runs (default 96)")
     sim.add_argument("--null", type=_nonneg_int, default=12, help="null runs (default 12)")
     sim.add_argument("--open-space", type=_nonneg_int, default=12, help="open-space runs (default 12)")
+    sim.add_argument("--param-range", type=_param_range, default=PARAM_RANGE, metavar="LOW,HIGH",
+                     help="the range in mm/s each wheels run's r and l are drawn from, uniformly "
+                          f"(default {PARAM_RANGE[0]:g},{PARAM_RANGE[1]:g}, the paper's; a negative LOW needs the = form, "
+                          "--param-range=-50,300)")  # fmt: skip
     sim.add_argument("--out", required=True, help="output .npz file (written atomically)")
 
     rep = sub.add_parser("reproduce", help="learn the discrete actions and write the paper's figures")
@@ -197,7 +222,13 @@ def _simulate(args: argparse.Namespace) -> int:
     out = check_out_path(args.out, "--out")  # before the simulation, not after it
     check_int("--seed", args.seed, 0, MAX_SEED)  # the file stores it as int64
     t0 = time.perf_counter()
-    es = collect(seed=args.seed, n_wheels=args.wheels, n_null=args.null, n_open_space=args.open_space)
+    es = collect(
+        seed=args.seed,
+        n_wheels=args.wheels,
+        n_null=args.null,
+        n_open_space=args.open_space,
+        param_range=args.param_range,
+    )
     save(es, out)
     print(describe(es))
     print(f"wrote {out} in {time.perf_counter() - t0:.1f} s")
