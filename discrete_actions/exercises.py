@@ -10,7 +10,7 @@ grader accepts the right answer and rejects wrong ones.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 from scipy import stats
@@ -22,13 +22,25 @@ from .outcomes import shares
 from .robot import RobotSpec
 
 
+ANSWER_KEY = "discrete_actions/answer"  # the output metadata that carries a right answer (see Feedback)
+
+
 @dataclass(frozen=True)
 class Feedback:
-    """The verdict on one answer; ``bool(feedback)`` is whether it was right."""
+    """The verdict on one answer; ``bool(feedback)`` is whether it was right.
+
+    ``answer`` is the right answer the grader worked out and ``reveals`` the regular
+    expressions that would state it in words (for an answer that is a small integer or a
+    name, whose digits alone say nothing). Neither is ever printed. A *right* verdict puts them
+    in its output's metadata, so that a notebook's committed solutions say what each exercise's
+    answer is and ``tests/test_exercise_leaks.py`` can check that no cell before the exercise
+    gives it away; a wrong verdict carries nothing a student could read back."""
 
     ok: bool
     message: str
     answered: bool = True
+    answer: object = field(default=None, repr=False, compare=False)
+    reveals: tuple[str, ...] = field(default=(), repr=False, compare=False)
 
     def __bool__(self) -> bool:
         return self.ok
@@ -37,6 +49,22 @@ class Feedback:
         if not self.answered:
             return self.message
         return ("Right! " if self.ok else "Not yet. ") + self.message
+
+    def _repr_mimebundle_(self, include=None, exclude=None) -> tuple[dict, dict]:
+        data = {"text/plain": repr(self)}
+        if not self.ok:
+            return data, {}
+        answer = self.answer
+        if isinstance(answer, np.generic):
+            answer = answer.item()
+        if isinstance(answer, tuple | list | np.ndarray):
+            answer = None  # several numbers (a table of p-values): only a single answer is looked for
+        return data, {ANSWER_KEY: {"answer": answer, "reveals": list(self.reveals)}}
+
+
+def _with(feedback: Feedback, answer: object, reveals: tuple[str, ...] = ()) -> Feedback:
+    """``feedback`` carrying the right answer (never shown; see Feedback)."""
+    return replace(feedback, answer=answer, reveals=reveals)
 
 
 UNANSWERED = "No answer yet: replace the ... with your answer and run the cell again."
@@ -70,7 +98,7 @@ def _close(answer: object, truth: float, what: str, rel: float = 0.02, abs_: flo
     if isinstance(value, Feedback):
         return value
     if abs(value - truth) <= max(rel * abs(truth), abs_):
-        return Feedback(True, f"{what} = {value:g}.")
+        return Feedback(True, f"{what} = {value:g}.", answer=float(truth))
     direction = "too large" if value > truth else "too small"
     return Feedback(False, f"{value:g} is {direction}. {hint}".strip())
 
@@ -134,17 +162,22 @@ def dtw_by_hand(distance: object) -> Feedback:
 
 
 # -- 04 the alphabet ----------------------------------------------------------------------------
-def token_count(es: ExperienceSet, i: int, L: int, count: object) -> Feedback:
-    """Exercise 4.1: how many tokens experience ``i`` becomes with non-overlapping windows of L."""
-    i = check_int("i", i, 0, es.n - 1)
+def sequences_from(es: ExperienceSet, controller: str, L: int, M: int, count: object) -> Feedback:
+    """Exercise 4.1: how many of the ``M`` L-sequences, drawn uniformly over every (run, start)
+    pair, are expected to come from runs of ``controller`` (paper 2.2)."""
+    controller = check_choice("controller", controller, CONTROLLERS)
     L = check_int("L", L, 2, int(es.lengths.min()))
-    truth = int(es.lengths[i] // L)
+    starts = es.lengths - L + 1  # a run of n samples has n - L + 1 windows of length L
+    M = check_int("M", M, 1, int(starts.sum()))
+    truth = M * starts[es.controller == controller].sum() / starts.sum()
     v = _value(count, "count")
     if isinstance(v, Feedback):
         return v
-    if v == truth:
-        return Feedback(True, f"experience {i} has {es.lengths[i]} samples, so {truth} whole windows of {L}.")
-    return Feedback(False, f"{v:g} is {'too many' if v > truth else 'too few'}: count whole windows only.")
+    share = (es.controller == controller).mean()
+    if abs(v - M * share) < 0.5 and abs(M * share - truth) >= 0.5:
+        return Feedback(False, "That counts runs, as if every run were as long as every other: count samples.")
+    return _close(v, truth, f"the expected number of L-sequences from {controller} runs", rel=0.03,
+                  hint="Every (run, start) pair is equally likely, and a run of n samples has n - L + 1 starts.")  # fmt: skip
 
 
 # -- 05 distinctive outcomes --------------------------------------------------------------------
@@ -156,6 +189,29 @@ def d_value(counts: np.ndarray, controller: np.ndarray, name: str, centroid: int
     truth = inside[centroid] - outside[centroid]
     hint = "Shares of windows: C's windows over all windows, inside and outside the controller."
     return _close(d, truth, f"d for C{centroid} and {name}", rel=0.01, abs_=1e-4, hint=hint)
+
+
+def power_limit(n_P: int, n: int, alpha: float, K: object) -> Feedback:
+    """Exercise 5.1: the fewest runs K an outcome must be seen in, all under one controller with
+    ``n_P`` of the ``n`` runs, for the best one-sided randomization p, C(n_P, K) / C(n, K), to
+    fall below ``alpha`` (paper 2.2; ``outcomes.best_p_value``)."""
+    from .outcomes import best_p_value, min_runs
+
+    truth = min_runs(n_P, n, alpha)
+    if truth is None:
+        raise DiscreteActionsError(f"no K gets below alpha = {alpha:g} with n_P = {n_P}, n = {n}")
+    v = _value(K, "K")
+    if isinstance(v, Feedback):
+        return v
+    if v != int(v) or not 1 <= v <= n_P:
+        return Feedback(False, f"K is a whole number of runs from 1 to {n_P}.")
+    if v == truth:
+        return _with(Feedback(True, f"K = {truth}: C({n_P}, K) / C({n}, K) first falls below {alpha:g} there."),
+                     truth, (rf"\bK = {truth}\b", rf"\bfrom K = {truth}\b", rf"\b{truth} runs on\b"))  # fmt: skip
+    best = best_p_value(int(v), n_P, n)
+    if v > truth:
+        return Feedback(False, f"At K = {v:g} the best p is below {alpha:g}, but so it is for a smaller K: find the first.")
+    return Feedback(False, f"At K = {v:g} even the best arrangement gives p = {best:.3g}, not below {alpha:g}.")
 
 
 # -- 06 distinctive experiences -----------------------------------------------------------------
@@ -177,6 +233,46 @@ def kl_one_cell(n_cells: int, D: object) -> Feedback:
     if _unanswered(D) is None and isinstance(v := _number(D, "D"), float) and v < 0:
         return Feedback(False, "A KL divergence is never negative.")
     return _close(D, math.log(n_cells), "D", rel=0.005, hint="Only one term of the sum is non-zero.")
+
+
+def null_median(test, median: object) -> Feedback:
+    """Exercise 7.1: the median of D over random draws of ``test.m`` wheels runs (the null
+    distribution of ``test``, an ``actions.ActionTest``). A prediction: right within 20%."""
+    truth = float(np.median(test.null_D))
+    v = _value(median, "median")
+    if isinstance(v, Feedback):
+        return v
+    if abs(v) < 1e-9:
+        return Feedback(False, "0 is D of the uniform distribution itself. Can m runs in this many cells ever be "
+                               "spread uniformly? Compute it and see.")  # fmt: skip
+    return _close(v, truth, "the median of D under the null hypothesis", rel=0.2,
+                  hint="Draw m of the N wheels runs at random many times and take the median of their D.")  # fmt: skip
+
+
+def cell_p_values(test, N: int, cell_p: object) -> Feedback:
+    """Exercise 7.2: the per-cell p-values P(X >= n_c), X ~ Hypergeometric(N, N_c, m), one per
+    cell of ``test`` (an ``actions.ActionTest``), 1 for an empty cell."""
+    if (f := _unanswered(cell_p)) is not None:
+        return f
+    N = check_int("N", N, 1)
+    try:
+        mine = np.asarray(cell_p, dtype=float).reshape(-1)
+    except (TypeError, ValueError):
+        return Feedback(False, f"cell_p should be an array of numbers, one per cell, got {type(cell_p).__name__}.")
+    truth = np.asarray(test.cell_p, dtype=float)
+    if mine.shape != truth.shape:
+        return Feedback(False, f"Give one p-value per cell: {truth.size} of them, got {mine.size}.")
+    full = test.N_c > 0
+    if not np.all(np.isfinite(mine[full])):
+        return Feedback(False, "Some non-empty cells have no finite p-value.")
+    if np.allclose(mine[full], truth[full], rtol=1e-6, atol=1e-12):
+        return Feedback(True, f"all {int(full.sum())} non-empty cells match the library's per-cell test.", answer=None)
+    hyper = stats.hypergeom(M=N, n=test.N_c, N=test.m)
+    if np.allclose(mine[full], hyper.sf(test.n_c)[full], rtol=1e-6):
+        return Feedback(False, "That is P(X > n_c); the test needs P(X >= n_c), so sf(n_c - 1).")
+    wrong = int(np.sum(~np.isclose(mine[full], truth[full], rtol=1e-6, atol=1e-12)))
+    return Feedback(False, f"{wrong} of the {int(full.sum())} non-empty cells differ. In scipy's hypergeom, M is "
+                           "the population (N runs), n the successes in it (N_c) and N the draws (m).")  # fmt: skip
 
 
 # -- 08 ground truth and null data --------------------------------------------------------------
@@ -209,7 +305,12 @@ def parameters_enter(notebook: object) -> Feedback:
     if isinstance(v, Feedback):
         return v
     if v == truth:
-        return Feedback(True, "only the grid tests look at (r, l); every step before them ignores the parameters.")
+        return _with(
+            Feedback(True, "only the grid tests look at (r, l); every step before them ignores the parameters."),
+            truth,
+            (rf"(?i)notebook 0?{truth}\b[^.]{{0,80}}\b(first|enter)", rf"(?i)\b(enter|look)[^.]{{0,80}}notebook 0?{truth}\b",
+             r"(?i)only at the (very )?end", r"(?i)only (at|in) the last step", r"(?i)enter only at"),
+        )  # fmt: skip
     if v < truth:
         return Feedback(False, f"Notebook {v:g}'s step never looks at r or l: it would give the same result if you "
                                "shuffled them. Look later.")  # fmt: skip
@@ -229,7 +330,12 @@ def band_for_euclidean(band: object) -> Feedback:
     x, y = rng.normal(size=(2, 1, 30, 2))
     same = np.isclose(dtw.cdist(x, y, int(v))[0, 0], np.linalg.norm(x - y))
     if same:
-        return Feedback(True, f"with band {int(v)} the path can only be the diagonal: sample i meets sample i.")
+        return _with(
+            Feedback(True, f"with band {int(v)} the path can only be the diagonal: sample i meets sample i."),
+            0,
+            (r"(?i)band\s+(radius\s+)?(of\s+)?0\b", r"(?i)\$r = 0\$", r"(?i)0 \(Euclidean\)",
+             r"(?i)Euclidean \(band 0\)", r"(?i)band(width)?\s*=\s*0\b"),
+        )  # fmt: skip
     return Feedback(False, f"With band {int(v)} the path can still leave the diagonal, so DTW can be smaller.")
 
 
@@ -242,7 +348,11 @@ def still_centroid(result, centroid: object) -> Feedback:
     if isinstance(v, Feedback):
         return v
     if v == truth:
-        return Feedback(True, f"C{truth}'s velocities stay near 0 across the window.")
+        return _with(
+            Feedback(True, f"C{truth}'s velocities stay near 0 across the window."),
+            truth,
+            (rf"\bC{truth}\b[^\n]{{0,40}}\bstill\b", rf"\bstill\b[^\n]{{0,40}}\bC{truth}\b"),
+        )
     if not 0 <= v < len(phys):
         return Feedback(False, f"The centroids are numbered 0 to {len(phys) - 1}.")
     return Feedback(False, f"C{v:g} moves: look at its translational and rotational rows.")
@@ -280,7 +390,12 @@ def k_effect(rows, effect: object, method: str = "all-centroids") -> Feedback:
     slope = study.discreteness(rows, method).slope["simulated"]
     truth = "same" if abs(slope) < 0.1 else "more" if slope > 0 else "fewer"
     if effect == truth:
-        return Feedback(True, f"the median number of actions changes by {slope:+.2f} per unit of k.")
+        return _with(
+            Feedback(True, f"the median number of actions changes by {slope:+.2f} per unit of k."),
+            truth,
+            (r"(?i)(count|number of actions)[^.]{0,60}\b(climbs|grows|rises|increases|falls|follows)\b[^.]{0,20}\bk\b",
+             r"(?i)\bfollows k\b"),
+        )  # fmt: skip
     return Feedback(False, "Look at the k rows of the table (or the panel with factor k) and compare the medians.")
 
 
@@ -297,7 +412,11 @@ def control_reading(rows, reading: object, method: str = "all-centroids") -> Fee
         raise DiscreteActionsError("rows must hold the control's results (the study's control-k part)")
     truth = "b" if float(np.median(ctrl)) > 0 else "a"
     if reading == truth:
-        return Feedback(True, f"on the control the method returns a median of {np.median(ctrl):g} actions at k = 8.")
+        return _with(
+            Feedback(True, f"on the control the method returns a median of {np.median(ctrl):g} actions at k = 8."),
+            truth,
+            (r"(?i)control[^.]{0,80}\b(gets|finds|returns|has) (as many|actions)", r"(?i)does not show a qualitative regime"),
+        )  # fmt: skip
     if reading == "c":
         return Feedback(False, "The control's noise is set to the simulator's (control.py): they are comparable.")
     return Feedback(False, "Count the actions the method returns on the control at k = 8.")

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from scipy import stats
 
-from discrete_actions import exercises
+from discrete_actions import exercises, outcomes
 from discrete_actions.pipeline import Pipeline
 from tests.planted import planted_set
 from tests.test_method import CHEAP
@@ -27,9 +27,11 @@ def verdicts(grader, right, wrongs):
     """The grader's verdict on the right answer, on each wrong one, and on no answer."""
     ok = grader(right)
     assert ok.ok and bool(ok) and repr(ok).startswith("Right!"), repr(ok)
+    assert exercises.ANSWER_KEY in ok._repr_mimebundle_()[1]  # the committed solution says what the answer is
     for wrong in wrongs:
         no = grader(wrong)
         assert not no.ok and repr(no).startswith("Not yet."), (wrong, repr(no))
+        assert no._repr_mimebundle_()[1] == {}  # and a wrong verdict carries nothing to read back
         if isinstance(right, float) and not right.is_integer():
             # never gives the answer away
             assert not re.search(rf"(?<![\d.]){re.escape(f'{right:.3g}')}(?!\d)", no.message), no.message
@@ -65,9 +67,46 @@ def test_band_for_euclidean():
     verdicts(exercises.band_for_euclidean, 0, [1, 5, -1, 0.5])
 
 
-def test_token_count(es):
-    truth = int(es.lengths[4] // 20)
-    verdicts(lambda a: exercises.token_count(es, 4, 20, a), truth, [truth + 1, truth - 1, es.lengths[4]])
+def test_sequences_from_counts_starts_not_runs(es):
+    starts = es.lengths - 20 + 1
+    truth = 300 * starts[es.controller == "null"].sum() / starts.sum()
+    by_runs = 300 * (es.controller == "null").mean()
+    verdicts(lambda a: exercises.sequences_from(es, "null", 20, 300, a), truth, [truth * 1.2, truth * 0.8, 0.0])
+    if abs(by_runs - truth) > 0.05 * truth:
+        assert "counts runs" in exercises.sequences_from(es, "null", 20, 300, by_runs).message
+
+
+def test_power_limit():
+    truth = outcomes.min_runs(96, 120, 0.01)
+    verdicts(lambda a: exercises.power_limit(96, 120, 0.01, a), truth, [truth - 1, truth + 1, 2.5, 0, 200])
+    assert "smaller K" in exercises.power_limit(96, 120, 0.01, truth + 3).message
+    assert "not below" in exercises.power_limit(96, 120, 0.01, truth - 3).message
+
+
+def test_null_median_and_cell_p(es, result):
+    c = next(iter(result.tests))
+    t = result.tests[c]
+    med = float(np.median(t.null_D))
+    verdicts(lambda a: exercises.null_median(t, a), med, [med * 1.5, med * 0.5, 0.0])
+    assert "uniform" in exercises.null_median(t, 0).message
+    N = int(t.N_c.sum())
+    right = np.where(t.N_c > 0, stats.hypergeom(M=N, n=t.N_c, N=t.m).sf(t.n_c - 1), 1.0)
+    off_by_one = np.where(t.N_c > 0, stats.hypergeom(M=N, n=t.N_c, N=t.m).sf(t.n_c), 1.0)
+    wrongs = [off_by_one, right[:-1], np.zeros_like(right), "p"]
+    verdicts(lambda a: exercises.cell_p_values(t, N, a), right, wrongs)
+    assert "sf(n_c - 1)" in exercises.cell_p_values(t, N, off_by_one).message
+
+
+def test_a_right_verdict_carries_its_answer_in_metadata_and_a_wrong_one_nothing():
+    right = exercises.kl_one_cell(36, math.log(36))
+    data, meta = right._repr_mimebundle_()
+    assert data == {"text/plain": repr(right)}
+    assert meta[exercises.ANSWER_KEY]["answer"] == pytest.approx(math.log(36))
+    data, meta = exercises.kl_one_cell(36, 1.0)._repr_mimebundle_()
+    assert meta == {} and "3.58" not in data["text/plain"]
+    assert "answer" not in repr(right) and "reveals" not in repr(right)
+    band = exercises.band_for_euclidean(0)
+    assert band.answer == 0 and any(re.search(p, "with band 0 DTW is Euclidean") for p in band.reveals)
 
 
 def test_still_centroid(result):
