@@ -140,8 +140,8 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--open-space", type=_nonneg_int, default=12, help="open-space runs (default 12)")
     sim.add_argument("--param-range", type=_param_range, default=PARAM_RANGE, metavar="LOW,HIGH",
                      help="the range in mm/s each wheels run's r and l are drawn from, uniformly "
-                          f"(default {PARAM_RANGE[0]:g},{PARAM_RANGE[1]:g}, the paper's; a negative LOW needs the = form, "
-                          "--param-range=-50,300)")  # fmt: skip
+                          f"(default {PARAM_RANGE[0]:g},{PARAM_RANGE[1]:g}, the paper's; a negative LOW needs "
+                          "the = form, --param-range=-50,300)")  # fmt: skip
     sim.add_argument("--out", required=True, help="output .npz file (written atomically)")
 
     rep = sub.add_parser("reproduce", help="learn the discrete actions and write the paper's figures")

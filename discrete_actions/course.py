@@ -4,14 +4,18 @@
 solutions and the teacher's guide) to DIR; ``--student`` writes them without the cells tagged
 ``solution``. Every target is checked before anything is written, and ``--force`` replaces
 only the files the package wrote there (listed in DIR's ``.discrete-actions-course.json``).
-The notebooks need nothing else beside them: they load the shipped experience
-set through the installed package (``experiences.load_shipped``), and a panel's saved
-settings go to ``settings.json`` in DIR.
+Everything a notebook cites travels with it as a page of the course (``PAGES``: the glossary,
+the method notes, the study, the data format), and the notebooks' links to those files in the
+repository are pointed at the copies (``localise``); a link to anything else the copy lacks
+becomes plain text, so neither edition has a dangling reference. The notebooks load the
+shipped experience set through the installed package (``experiences.load_shipped``), and a
+panel's saved settings go to ``settings.json`` in DIR.
 """
 
 from __future__ import annotations
 
 import os
+import re
 from pathlib import Path
 
 import nbformat
@@ -20,6 +24,74 @@ from .checks import DiscreteActionsError
 from .files import check_out_dir, package_dir, read_manifest, write_set
 
 SOLUTION_TAG = "solution"
+
+# The pages a notebook may cite, as the course copy names them: (package folder, file there,
+# how the notebooks in the repository link to it). The copy is flat: one folder, no subfolders.
+PAGES = {
+    "glossary.md": ("notebooks", "glossary.md", "glossary.md"),
+    "method.md": ("docs", "method.md", "../docs/method.md"),
+    "study.md": ("docs", "study.md", "../docs/study.md"),
+    "data.md": ("data", "README.md", "../data/README.md"),
+}
+# Pictures a page shows, copied beside it: (package folder, path there) -> the copy's name.
+PICTURES = {("docs", "img/study_factors.png"): "study_factors.png", ("docs", "img/study_ari.png"): "study_ari.png"}
+_LINK = re.compile(r"(!?)\[([^\]]*)\]\(([^)\s]+)\)")
+
+
+def localise(text: str, names: set[str], renames: dict[str, str]) -> str:
+    """Markdown ``text`` with its relative links pointed at the course copy's files: a target
+    in ``renames`` (a repository path, maybe with a #fragment) gets its copy's name; a target
+    in ``names`` stays; any other relative link becomes its text (an image, its alt text), so
+    that nothing in the copy points at a file it lacks. Web links stay as they are."""
+
+    def one(m: re.Match[str]) -> str:
+        bang, label, target = m.groups()
+        if re.match(r"^[a-z][a-z0-9+.-]*:", target) or target.startswith("#"):
+            return m.group(0)  # https:, mailto:, a heading of the same page
+        path, _, fragment = target.partition("#")
+        path = renames.get(path, path)
+        if path in names:
+            return f"{bang}[{label}]({path}{'#' + fragment if fragment else ''})"
+        return label
+
+    return _LINK.sub(one, text)
+
+
+def _renames() -> dict[str, str]:
+    renames = {link: name for name, (_, _, link) in PAGES.items()}
+    renames.update({path: name for (_, path), name in PICTURES.items()})
+    return renames
+
+
+def course_names() -> set[str]:
+    """Every file a course copy holds besides its manifest (and, in the teacher's edition, the guide)."""
+    return {src.name for src in notebooks()} | set(PAGES) | set(PICTURES.values())
+
+
+def pages() -> dict[str, bytes]:
+    """The course's pages and their pictures, as the copy names them, links localised."""
+    names = course_names()
+    out: dict[str, bytes] = {}
+    for name, (folder, file, _) in PAGES.items():
+        src = package_dir(folder) / file  # type: ignore[arg-type]  # a key of PACKAGE_DIRS
+        if not src.exists():
+            raise DiscreteActionsError(
+                f"the course page {file} is missing from {src.parent}: is the package installed whole?"
+            )
+        out[name] = localise(src.read_text(encoding="utf-8"), names, _renames()).encode("utf-8")
+    for (folder, path), name in PICTURES.items():
+        out[name] = (package_dir(folder) / path).read_bytes()  # type: ignore[arg-type]
+    return out
+
+
+def localise_notebook(nb: nbformat.NotebookNode, names: set[str]) -> nbformat.NotebookNode:
+    """``nb`` with the links of its markdown cells localised (``localise``)."""
+    nb = nbformat.from_dict(nb)
+    renames = _renames()
+    for c in nb.cells:
+        if c.cell_type == "markdown":
+            c.source = localise(c.source, names, renames)
+    return nb
 
 
 def notebooks() -> list[Path]:
@@ -70,11 +142,13 @@ def copy_course(dest: str | os.PathLike, student: bool = False, force: bool = Fa
     dest = check_out_dir(dest, "DIR")
     edition = "student" if student else "teacher"
     contents: dict[str, bytes] = {}
+    names = course_names()
     for src in notebooks():
-        nb = nbformat.read(src, as_version=4)
+        nb = localise_notebook(nbformat.read(src, as_version=4), names)
         if student:
             nb = student_edition(nb)
         contents[src.name] = (nbformat.writes(nb) + "\n").encode("utf-8")
+    contents.update(pages())
     guide = package_dir("notebooks") / "README.md"
     if not student and guide.exists():
         contents[GUIDE] = guide.read_bytes()

@@ -21,7 +21,6 @@ from .experiences import ExperienceSet
 from .outcomes import shares
 from .robot import RobotSpec
 
-
 ANSWER_KEY = "discrete_actions/answer"  # the output metadata that carries a right answer (see Feedback)
 
 
@@ -176,8 +175,8 @@ def sequences_from(es: ExperienceSet, controller: str, L: int, M: int, count: ob
     share = (es.controller == controller).mean()
     if abs(v - M * share) < 0.5 and abs(M * share - truth) >= 0.5:
         return Feedback(False, "That counts runs, as if every run were as long as every other: count samples.")
-    return _close(v, truth, f"the expected number of L-sequences from {controller} runs", rel=0.03,
-                  hint="Every (run, start) pair is equally likely, and a run of n samples has n - L + 1 starts.")  # fmt: skip
+    hint = "Every (run, start) pair is equally likely, and a run of n samples has n - L + 1 starts."
+    return _close(v, truth, f"the expected number of L-sequences from {controller} runs", rel=0.03, hint=hint)
 
 
 # -- 05 distinctive outcomes --------------------------------------------------------------------
@@ -210,7 +209,7 @@ def power_limit(n_P: int, n: int, alpha: float, K: object) -> Feedback:
                      truth, (rf"\bK = {truth}\b", rf"\bfrom K = {truth}\b", rf"\b{truth} runs on\b"))  # fmt: skip
     best = best_p_value(int(v), n_P, n)
     if v > truth:
-        return Feedback(False, f"At K = {v:g} the best p is below {alpha:g}, but so it is for a smaller K: find the first.")
+        return Feedback(False, f"At K = {v:g} the best p is below {alpha:g}, but so it is at a smaller K: the first?")
     return Feedback(False, f"At K = {v:g} even the best arrangement gives p = {best:.3g}, not below {alpha:g}.")
 
 
@@ -308,8 +307,9 @@ def parameters_enter(notebook: object) -> Feedback:
         return _with(
             Feedback(True, "only the grid tests look at (r, l); every step before them ignores the parameters."),
             truth,
-            (rf"(?i)notebook 0?{truth}\b[^.]{{0,80}}\b(first|enter)", rf"(?i)\b(enter|look)[^.]{{0,80}}notebook 0?{truth}\b",
-             r"(?i)only at the (very )?end", r"(?i)only (at|in) the last step", r"(?i)enter only at"),
+            (rf"(?i)notebook 0?{truth}\b[^.]{{0,80}}\b(first|enter)",
+             rf"(?i)\b(enter|look)[^.]{{0,80}}notebook 0?{truth}\b", r"(?i)only at the (very )?end",
+             r"(?i)only (at|in) the last step", r"(?i)enter only at"),
         )  # fmt: skip
     if v < truth:
         return Feedback(False, f"Notebook {v:g}'s step never looks at r or l: it would give the same result if you "
@@ -333,8 +333,8 @@ def band_for_euclidean(band: object) -> Feedback:
         return _with(
             Feedback(True, f"with band {int(v)} the path can only be the diagonal: sample i meets sample i."),
             0,
-            (r"(?i)band\s+(radius\s+)?(of\s+)?0\b", r"(?i)\$r = 0\$", r"(?i)0 \(Euclidean\)",
-             r"(?i)Euclidean \(band 0\)", r"(?i)band(width)?\s*=\s*0\b"),
+            (r"(?i)band\s+(of\s+)?(radius\s+)?(of\s+)?0\b", r"(?i)radius\s+(of\s+)?0\b", r"(?i)\$(r|\\rho) = 0\$",
+             r"(?i)0 \(Euclidean\)", r"(?i)Euclidean \(band 0\)", r"(?i)band(width)?\s*=\s*0\b"),
         )  # fmt: skip
     return Feedback(False, f"With band {int(v)} the path can still leave the diagonal, so DTW can be smaller.")
 
@@ -415,7 +415,8 @@ def control_reading(rows, reading: object, method: str = "all-centroids") -> Fee
         return _with(
             Feedback(True, f"on the control the method returns a median of {np.median(ctrl):g} actions at k = 8."),
             truth,
-            (r"(?i)control[^.]{0,80}\b(gets|finds|returns|has) (as many|actions)", r"(?i)does not show a qualitative regime"),
+            (r"(?i)control[^.]{0,80}\b(gets|finds|returns|has) (as many|actions)",
+             r"(?i)does not show a qualitative regime"),
         )  # fmt: skip
     if reading == "c":
         return Feedback(False, "The control's noise is set to the simulator's (control.py): they are comparable.")

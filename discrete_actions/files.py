@@ -444,12 +444,13 @@ def write_set(
     return [folder / n for n in names] + [folder / manifest_name]
 
 
-PACKAGE_DIRS = {"notebooks": "notebooks", "data": "data", "study": "docs/study"}  # as in pyproject.toml
+PACKAGE_DIRS = {"notebooks": "notebooks", "data": "data", "study": "docs/study", "docs": "docs"}  # as in pyproject.toml
 
 
 def package_dir(name: str) -> Path:
-    """The folder of the package's ``notebooks``, ``data`` or ``study`` (the committed study
-    results notebook 10 reads): inside an installed wheel, or in the source checkout this module
+    """The folder of the package's ``notebooks``, ``data``, ``study`` (the committed study
+    results notebook 10 reads) or ``docs`` (the method notes the course copies as pages):
+    inside an installed wheel, or in the source checkout this module
     belongs to (an editable install)."""
     if name not in PACKAGE_DIRS:
         raise DiscreteActionsError(f"name must be one of {', '.join(map(repr, PACKAGE_DIRS))}, got {name!r}")

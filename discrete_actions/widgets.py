@@ -45,7 +45,7 @@ from .robot import MAX_WHEEL_SPEED, Simulator
 ALPHAS = (0.001, 0.005, 0.01, 0.02, 0.05, 0.1)
 EXPERIENCE_ALPHAS = (0.001, 0.01, 0.05, 0.1, 0.2)
 # The dropdown's short labels; config.band_label is what a printed configuration says.
-BANDS = (("full DTW", None), ("0 (Euclidean)", 0), ("1", 1), ("2", 2), ("5", 5), ("10", 10))
+BANDS = (("full DTW", None), ("0", 0), ("1", 1), ("2", 2), ("5", 5), ("10", 10))
 WIDE = {"description_width": "initial"}
 
 

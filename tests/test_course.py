@@ -1,5 +1,6 @@
 """The course outside the repository: `course`, the student edition, `doctor`, the wheel."""
 
+import re
 import subprocess
 import sys
 import zipfile
@@ -17,9 +18,9 @@ ROOT = Path(__file__).resolve().parents[1]
 def test_student_edition_has_no_solutions_and_keeps_the_rest(tmp_path):
     written = course.copy_course(tmp_path / "class", student=True)
     names = sorted(p.name for p in written)
-    assert names == sorted(p.name for p in course.notebooks()) and "TEACHERS_GUIDE.md" not in names
+    assert names == sorted(course.course_names()) and "TEACHERS_GUIDE.md" not in names
     for src in course.notebooks():
-        original = nbformat.read(src, as_version=4)
+        original = course.localise_notebook(nbformat.read(src, as_version=4), course.course_names())
         copy = nbformat.read(tmp_path / "class" / src.name, as_version=4)
         kept = [c for c in original.cells if "solution" not in c.metadata.get("tags", [])]
         assert [c.source for c in copy.cells] == [c.source for c in kept]
@@ -32,7 +33,55 @@ def test_teacher_edition_is_the_notebooks_and_the_guide(tmp_path):
     written = course.copy_course(tmp_path)
     assert (tmp_path / "TEACHERS_GUIDE.md") in written
     for src in course.notebooks():
-        assert nbformat.read(tmp_path / src.name, as_version=4) == nbformat.read(src, as_version=4)
+        original = nbformat.read(src, as_version=4)
+        copy = nbformat.read(tmp_path / src.name, as_version=4)
+        assert copy == course.localise_notebook(original, course.course_names())
+        assert [c.metadata for c in copy.cells] == [c.metadata for c in original.cells]  # only links change
+    guide = (tmp_path / "TEACHERS_GUIDE.md").read_text()
+    for heading in ("## Lesson by lesson", "## The capstone", "### Rubric"):
+        assert heading in guide
+    for src in course.notebooks():  # every notebook's objectives and time are in the guide
+        assert f"| {src.name[:2]} " in guide
+
+
+def links(text):
+    return re.findall(r"\]\(([^)\s]+)\)", text)
+
+
+@pytest.mark.parametrize("student", [False, True], ids=["teacher", "student"])
+def test_everything_a_copy_cites_is_in_the_copy(tmp_path, student):
+    """No dangling reference: each relative link of each notebook and page names a file of the
+    copy, and no notebook points at the repository's docs/ or data/ folders."""
+    course.copy_course(tmp_path, student=student)
+    present = {p.name for p in tmp_path.iterdir()}
+    assert {"glossary.md", "method.md", "data.md", "study.md"} <= present
+    texts = {p.name: p.read_text() for p in tmp_path.glob("*.md")}
+    for name in course.course_names():
+        if name.endswith(".ipynb"):
+            nb = nbformat.read(tmp_path / name, as_version=4)
+            texts[name] = "\n".join(c.source for c in nb.cells if c.cell_type == "markdown")
+            assert "docs/" not in texts[name] and "data/README" not in texts[name], name
+    for name, text in texts.items():
+        for target in links(text):
+            if re.match(r"^[a-z]+:|^#", target):
+                continue
+            assert target.partition("#")[0] in present, f"{name} links to {target}, which the copy lacks"
+    assert "](glossary.md)" in texts["00_overview.ipynb"] and "](method.md)" in texts["00_overview.ipynb"]
+
+
+def test_the_student_edition_presumes_no_solutions_and_has_a_place_for_every_answer(tmp_path):
+    from tests.test_notebooks import ANSWER_TAG, exercises_of
+
+    course.copy_course(tmp_path, student=True)
+    for src in course.notebooks():
+        nb = nbformat.read(tmp_path / src.name, as_version=4)
+        text = "\n".join(c.source for c in nb.cells if c.cell_type == "markdown").lower()
+        for phrase in ("click to reveal", "teacher's edition", "the solution below", "see the solution"):
+            assert phrase not in text, (src.name, phrase)
+        for ex, _, cells in exercises_of(nb):
+            places = [c for c in cells if ANSWER_TAG in c.metadata.get("tags", [])
+                      or (c.cell_type == "code" and "..." in c.source and "exercises." in c.source)]  # fmt: skip
+            assert places, f"{src.name}: exercise {ex} has no cell for the answer"
 
 
 def test_course_never_overwrites_by_accident(tmp_path):
@@ -88,6 +137,10 @@ def test_the_wheel_carries_the_notebooks_and_the_data(tmp_path):
     for nb in course.notebooks():
         assert f"discrete_actions/_notebooks/{nb.name}" in names
     assert "discrete_actions/_notebooks/README.md" in names
+    for name, (folder, file, _) in course.PAGES.items():  # the course's pages, for `course` after a pip install
+        assert f"discrete_actions/_{folder}/{file}" in names, name
+    for folder, path in course.PICTURES:
+        assert f"discrete_actions/_{folder}/{path}" in names
     assert "discrete_actions/_data/experiences.npz" in names and "discrete_actions/_data/README.md" in names
 
 

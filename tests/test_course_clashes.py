@@ -63,12 +63,12 @@ def test_student_force_over_a_teachers_copy_leaves_no_guide_and_no_solutions(tmp
     with pytest.raises(DiscreteActionsError, match="TEACHERS_GUIDE.md from an earlier copy would be removed"):
         course.copy_course(tmp_path, student=True)
     written = course.copy_course(tmp_path, student=True, force=True)
-    assert sorted(p.name for p in written) == sorted(NOTEBOOKS)
+    assert sorted(p.name for p in written) == sorted(course.course_names())
     assert not (tmp_path / course.GUIDE).exists()
     assert not any(has_solutions(tmp_path / n) for n in NOTEBOOKS)
     doc = json.loads((tmp_path / course.MANIFEST).read_text())
-    assert doc["edition"] == "student" and set(doc["files"]) == set(NOTEBOOKS)
-    assert listing(tmp_path) == sorted([*NOTEBOOKS, course.MANIFEST])
+    assert doc["edition"] == "student" and set(doc["files"]) == course.course_names()
+    assert listing(tmp_path) == sorted([*course.course_names(), course.MANIFEST])
 
 
 def test_a_copy_without_a_manifest_is_not_the_packages(tmp_path):

@@ -79,7 +79,7 @@ def test_sequences_from_counts_starts_not_runs(es):
 def test_power_limit():
     truth = outcomes.min_runs(96, 120, 0.01)
     verdicts(lambda a: exercises.power_limit(96, 120, 0.01, a), truth, [truth - 1, truth + 1, 2.5, 0, 200])
-    assert "smaller K" in exercises.power_limit(96, 120, 0.01, truth + 3).message
+    assert "at a smaller K" in exercises.power_limit(96, 120, 0.01, truth + 3).message
     assert "not below" in exercises.power_limit(96, 120, 0.01, truth - 3).message
 
 
