@@ -33,16 +33,16 @@ def _nonneg_int(text: str) -> int:
 
 
 def _param_range(text: str) -> tuple[float, float]:
-    """LOW,HIGH in mm/s: the range each wheels run's r and l are drawn from (paper 3.1:
-    -100,200). The bounds are checked against the motors here, the order too, so the error
-    names the option as typed."""
+    """LOW,HIGH in mm/s: the range each wheels run's r and l are drawn from (paper 3.1;
+    experiences.PARAM_RANGE). The bounds are checked against the motors here, the order too,
+    so the error names the option as typed."""
     from .experiences import MAX_WHEEL_SPEED
 
     parts = text.split(",")
     try:
         lo, hi = (float(v) for v in parts)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"must be LOW,HIGH in mm/s (e.g. -100,200), got {text!r}") from None
+        raise argparse.ArgumentTypeError(f"must be LOW,HIGH in mm/s (e.g. -50,300), got {text!r}") from None
     limit = float(MAX_WHEEL_SPEED)
     if not all(-limit <= v <= limit for v in (lo, hi)):  # also refuses nan and inf
         raise argparse.ArgumentTypeError(f"each bound must be in [{-limit:g}, {limit:g}] mm/s, got {text!r}")

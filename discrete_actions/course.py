@@ -73,14 +73,14 @@ def pages() -> dict[str, bytes]:
     names = course_names()
     out: dict[str, bytes] = {}
     for name, (folder, file, _) in PAGES.items():
-        src = package_dir(folder) / file  # type: ignore[arg-type]  # a key of PACKAGE_DIRS
+        src = package_dir(folder) / file
         if not src.exists():
             raise DiscreteActionsError(
                 f"the course page {file} is missing from {src.parent}: is the package installed whole?"
             )
         out[name] = localise(src.read_text(encoding="utf-8"), names, _renames()).encode("utf-8")
     for (folder, path), name in PICTURES.items():
-        out[name] = (package_dir(folder) / path).read_bytes()  # type: ignore[arg-type]
+        out[name] = (package_dir(folder) / path).read_bytes()
     return out
 
 

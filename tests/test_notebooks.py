@@ -71,7 +71,7 @@ def test_each_notebook_teaches_the_same_way(path):
 
 
 # -- the teaching frame and the exercises (issue 18) ------------------------------------------------
-EXERCISE = re.compile(r"^(?:#+ )?(?:\*\*)?(?:Exercise )?(\d+\.\d+)\b")
+EXERCISE = re.compile(r"^(?:\*\*(?:Exercise )?(\d+\.\d+)\*\*|#+ Exercise (\d+\.\d+)\b)", re.M)  # a question opens its line
 ANSWER_TAG = "answer"
 
 
@@ -80,8 +80,8 @@ def exercises_of(nb):
     found = []
     for i, c in enumerate(nb.cells):
         solution = "solution" in c.metadata.get("tags", [])
-        if c.cell_type == "markdown" and (m := EXERCISE.match(c.source)) and not solution:
-            found.append((m.group(1), i))
+        if c.cell_type == "markdown" and not solution:
+            found += [(m.group(1) or m.group(2), i) for m in EXERCISE.finditer(c.source)][:1]
     out = []
     for ex, i in found:
         end = i + 1
