@@ -71,7 +71,8 @@ def test_each_notebook_teaches_the_same_way(path):
 
 
 # -- the teaching frame and the exercises (issue 18) ------------------------------------------------
-EXERCISE = re.compile(r"^(?:\*\*(?:Exercise )?(\d+\.\d+)\*\*|#+ Exercise (\d+\.\d+)\b)", re.M)  # a question opens its line
+# A question opens its line: **2.1**, **Exercise 5.1** or a heading ## Exercise 10.1.
+EXERCISE = re.compile(r"^(?:\*\*(?:Exercise )?(\d+\.\d+)\*\*|#+ Exercise (\d+\.\d+)\b)", re.M)
 ANSWER_TAG = "answer"
 
 
