@@ -20,12 +20,14 @@ Conventions, the same in every panel:
 
 from __future__ import annotations
 
+import base64
+import contextlib
 import html
 import io
 import math
 import os
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
 
 import ipywidgets as widgets
@@ -126,6 +128,7 @@ class Panel(widgets.VBox):
         self.progress = widgets.IntProgress(min=0, max=1, layout=widgets.Layout(width="220px", display="none"))
         self.out = widgets.Output()
         self.seconds = 0.0
+        self.pictures: tuple[bytes, ...] = ()  # the PNGs the last refresh showed, for static views
         self._draw = draw
         self._hold = False
         for w in controls.values():
@@ -166,7 +169,8 @@ class Panel(widgets.VBox):
     def refresh(self) -> None:
         t0 = time.perf_counter()
         self.out.clear_output(wait=True)
-        with self.out:
+        pictures: list[bytes] = []
+        with self.out, _recording_pictures(pictures):
             try:
                 self.say(self._draw(self.values) or "")
             except DiscreteActionsError as e:
@@ -174,7 +178,70 @@ class Panel(widgets.VBox):
             finally:
                 self.progress.layout.display = "none"
                 plt.close("all")
+        self.pictures = tuple(pictures)
         self.seconds = time.perf_counter() - t0
+
+    def _repr_mimebundle_(self, **kwargs) -> dict | None:
+        """The widget view, and beside it a PNG of what the panel shows (its pictures stacked).
+
+        A live front end renders the widget (JupyterLab ranks the widget view above any image);
+        a static one (GitHub, nbviewer, nbconvert, the course book), which has no widget state,
+        falls back to the image, so every view of a saved notebook shows the figure.
+        """
+        data = super()._repr_mimebundle_(**kwargs)
+        if data is not None and self.pictures:
+            data["image/png"] = base64.b64encode(stack_pictures(self.pictures)).decode("ascii")
+        return data
+
+
+@contextlib.contextmanager
+def _recording_pictures(sink: list[bytes]) -> Iterator[None]:
+    """Append to ``sink`` every PNG displayed meanwhile, whoever displays it.
+
+    It wraps the IPython shell's display publisher, the one road every ``display()`` takes, so
+    a panel's draw function needs nothing of it. Outside IPython nothing is displayed, and
+    nothing recorded.
+    """
+    from IPython import get_ipython
+
+    pub = getattr(get_ipython(), "display_pub", None)
+    if pub is None:
+        yield
+        return
+    own = "publish" in vars(pub)  # already wrapped (a panel built while another draws)
+    original = pub.publish
+
+    def publish(data, *args, **kwargs):
+        png = data.get("image/png") if isinstance(data, dict) else None
+        if isinstance(png, bytes | str) and png:
+            sink.append(png if isinstance(png, bytes) else base64.b64decode(png))
+        return original(data, *args, **kwargs)
+
+    pub.publish = publish
+    try:
+        yield
+    finally:
+        if own:
+            pub.publish = original
+        else:
+            del pub.publish
+
+
+def stack_pictures(pictures: Sequence[bytes]) -> bytes:
+    """One PNG: ``pictures`` (PNG bytes) one below the other on white, left-aligned."""
+    from PIL import Image
+
+    if len(pictures) == 1:
+        return pictures[0]
+    images = [Image.open(io.BytesIO(p)).convert("RGB") for p in pictures]
+    out = Image.new("RGB", (max(i.width for i in images), sum(i.height for i in images)), "white")
+    y = 0
+    for im in images:
+        out.paste(im, (0, y))
+        y += im.height
+    buf = io.BytesIO()
+    out.save(buf, format="PNG")
+    return buf.getvalue()
 
 
 def _show(fig: plt.Figure, out: widgets.Output | None = None) -> None:
