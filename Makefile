@@ -5,7 +5,7 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed-stamp
 
-.PHONY: reproduce test lint lab notebooks benchmark data clean screenshots study
+.PHONY: reproduce test lint lab notebooks benchmark data clean screenshots study book
 
 $(STAMP): pyproject.toml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -34,6 +34,13 @@ lab: $(STAMP)
 # Re-execute every notebook in place so the committed outputs are what the library prints now.
 notebooks: $(STAMP)
 	$(PY) tools/execute_notebooks.py notebooks/*.ipynb
+
+# The course as a static book in build/book/ (open build/book/index.html; no server, no network)
+# and build/book/book.pdf, from the notebooks' saved outputs: run `make notebooks` first for
+# fresh ones. tests/test_book.py builds it into a temporary folder within `make test`.
+BOOK_DIR ?= build/book
+book: $(STAMP)
+	$(PY) tools/build_book.py --out $(BOOK_DIR)
 
 benchmark: $(STAMP)
 	$(PY) benchmarks/bench_simulator.py

@@ -34,6 +34,10 @@ dependencies:
   # a precaution: ipykernel 7.x can drop a shell reply and sit idle (ipykernel#1554)
   - ipykernel>=6.25,<7
   - playwright-python>=1.40  # conda-forge's name for PyPI's playwright
+  # the course book (tools/build_book.py): nbconvert, maths as MathML, the PDF read back
+  - nbconvert>=7.16
+  - latex2mathml>=3.77
+  - pypdfium2>=4.30
   - pip:
       # from PyPI: writes the Dockerfile Binder would build (tests/test_binder.py)
       - jupyter-repo2docker>=2024.7

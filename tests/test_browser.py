@@ -323,3 +323,22 @@ def test_study_panel_follows_factor_and_measure(lab, browser):
     wait_for_message(page, panel, expect[("L", "recall")])
     assert image(panel) not in (first, second)
     page.close()
+
+
+def test_a_live_panel_is_its_widget_and_not_also_its_picture(lab, browser):
+    """A panel's output holds the widget view and a PNG of it (for static views, issue 19):
+    JupyterLab renders the widget, once, and not the PNG beside it."""
+    url, _ = lab
+    page = open_and_run(browser, url, "10_what_the_method_can_and_cannot_tell.ipynb")
+    panel = panel_of(page, "measure")
+    panel.locator(".widget-output img").last.wait_for()
+    outputs = panel.evaluate(
+        """el => Array.from(el.closest('.jp-Cell').querySelectorAll('.jp-Cell-outputArea > .jp-OutputArea-child'))
+            .map(c => c.querySelector(':scope > .jp-OutputArea-output'))
+            .map(o => ({widget: !!o.querySelector('.widget-vbox'), image: o.matches('.jp-RenderedImage'),
+                        pictures: o.querySelectorAll('img').length,
+                        drawn: o.querySelectorAll('.widget-output img').length}))"""
+    )
+    # one output, the widget; the one picture in it is the one the panel's output area draws
+    assert outputs == [{"widget": True, "image": False, "pictures": 1, "drawn": 1}]
+    page.close()
