@@ -249,3 +249,26 @@ def test_every_saved_panel_carries_its_picture():
                 if WIDGET_VIEW in out.get("data", {}) and "image/png" not in out["data"]:
                     alone.append(f"{path.name} cell {i}")
     assert not alone, f"widget views without a picture (re-run `make notebooks`): {alone}"
+
+
+def test_the_students_edition_has_no_solutions_and_no_guide(tmp_path, capsys):
+    out = tmp_path / "student"
+    assert book_tool.main(["--out", str(out), "--student", "--no-pdf"]) == 0
+    assert f"open {(out / 'index.html').resolve().as_uri()}" in capsys.readouterr().out
+    assert not (out / "notebooks" / "README.html").exists()
+    assert "students' edition" in (out / "index.html").read_text()
+    n_solutions = 0
+    for path in sorted((ROOT / "notebooks").glob("[0-9][0-9]_*.ipynb")):
+        cells = nbformat.read(path, 4).cells
+        kept = [c for c in cells if "solution" not in c.metadata.get("tags", [])]
+        n_solutions += len(cells) - len(kept)
+        page = (out / "notebooks" / path.name).with_suffix(".html").read_text()
+        assert len(re.findall(r'class="jp-Cell jp-', page)) == len(kept), path.name
+    assert n_solutions > 0, "the course has solution cells to leave out"
+
+
+def test_a_bad_out_is_one_line_and_exit_1(tmp_path, capsys):
+    (tmp_path / "notes.txt").write_text("keep me")
+    assert book_tool.main(["--out", str(tmp_path), "--no-pdf"]) == 1
+    err = capsys.readouterr().err
+    assert err.startswith(f"error: --out {tmp_path} exists and is not a book") and err.count("\n") == 1
