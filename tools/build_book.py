@@ -186,6 +186,10 @@ i.fa { font-style: normal; }
 @page { margin: 15mm; }
 @media print {
   nav.book-nav { display: none; }
+  main { max-width: none; padding: 0; }
+  .jp-InputPrompt, .jp-OutputPrompt { display: none; }
+  /* paper cannot scroll: long code and output lines wrap */
+  pre { white-space: pre-wrap !important; overflow-wrap: anywhere; }
   .jp-Cell-inputWrapper, .jp-Cell-outputWrapper { display: block; }
 }
 """
