@@ -29,7 +29,6 @@ from PIL import Image
 ROOT = Path(__file__).resolve().parents[1]
 CHROMIUM = Path("/usr/bin/chromium")
 MATHML = "http://www.w3.org/1998/Math/MathML"
-WIDGET_VIEW = "application/vnd.jupyter.widget-view+json"
 
 
 def _tool(name: str):
@@ -237,18 +236,6 @@ def test_build_refuses_to_replace_a_folder_that_is_not_a_book(tmp_path):
         book_tool.build(other, pdf=False)
     assert (other / "notes.txt").read_text() == "keep me"
     shutil.rmtree(other)
-
-
-def test_every_saved_panel_carries_its_picture():
-    """In the committed notebooks a widget view never comes alone: a static view needs its PNG
-    (``make notebooks`` writes it; see tests/test_panel_pictures.py)."""
-    alone = []
-    for path in sorted((ROOT / "notebooks").glob("*.ipynb")):
-        for i, cell in enumerate(nbformat.read(path, as_version=4).cells):
-            for out in cell.get("outputs", []):
-                if WIDGET_VIEW in out.get("data", {}) and "image/png" not in out["data"]:
-                    alone.append(f"{path.name} cell {i}")
-    assert not alone, f"widget views without a picture (re-run `make notebooks`): {alone}"
 
 
 def test_the_students_edition_has_no_solutions_and_no_guide(tmp_path, capsys):

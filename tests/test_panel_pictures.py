@@ -73,3 +73,15 @@ def test_a_panel_saved_by_a_kernel_leaves_its_picture_and_no_widget_state(tmp_pa
         # a figure, not a blank: the picture has many colours
         assert len(image.convert("RGB").getcolors(maxcolors=1_000_000) or ()) > 20
     assert all(w > 300 and h > 150 for w, h in sizes), sizes
+
+
+def test_every_saved_panel_carries_its_picture():
+    """In the committed notebooks a widget view never comes alone: a static view needs its PNG
+    (``make notebooks`` writes it; the test above)."""
+    alone = []
+    for path in sorted((ROOT / "notebooks").glob("*.ipynb")):
+        for i, cell in enumerate(nbformat.read(path, as_version=4).cells):
+            for out in cell.get("outputs", []):
+                if WIDGET_VIEW in out.get("data", {}) and "image/png" not in out["data"]:
+                    alone.append(f"{path.name} cell {i}")
+    assert not alone, f"widget views without a picture (re-run `make notebooks`): {alone}"
