@@ -259,3 +259,17 @@ def test_a_bad_out_is_one_line_and_exit_1(tmp_path, capsys):
     assert book_tool.main(["--out", str(tmp_path), "--no-pdf"]) == 1
     err = capsys.readouterr().err
     assert err.startswith(f"error: --out {tmp_path} exists and is not a book") and err.count("\n") == 1
+
+
+def test_a_link_written_for_github_reaches_its_heading(tmp_path):
+    root = tmp_path / "repo"
+    (root / "notebooks").mkdir(parents=True)
+    (root / "docs").mkdir()
+    (root / "docs" / "notes.md").write_text("# Notes\n\n## The grid, G x G (paper 2.4)\n\nCells.\n")
+    cell = new_markdown_cell("# A\n\nSee [the grid](../docs/notes.md#the-grid-g-x-g-paper-24).")
+    nbformat.write(new_notebook(cells=[cell]), root / "notebooks" / "00_a.ipynb")
+    book_tool.build(root / "book", root=root, pdf=False)
+    page = (root / "book" / "notebooks" / "00_a.html").read_text()
+    assert 'href="../docs/notes.html#the-grid-g-x-g-paper-24"' in page
+    notes = (root / "book" / "docs" / "notes.html").read_text()
+    assert '<span id="the-grid-g-x-g-paper-24"></span><h2 id="The-grid,-G-x-G-(paper-2.4)"' in notes

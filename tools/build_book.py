@@ -225,6 +225,29 @@ def _stylesheet() -> str:
 
 
 # -- links -----------------------------------------------------------------------------------
+HEADING = re.compile(r"<h(?P<level>[1-6]) id=\"(?P<id>[^\"]*)\">(?P<body>.*?)</h(?P=level)>", re.S)
+
+
+def github_slug(text: str) -> str:
+    """The anchor GitHub gives a heading (``## The grid, G x G`` -> ``the-grid-g-x-g``): what an
+    author who reads the markdown on GitHub writes after ``#``."""
+    text = html.unescape(re.sub(r"<[^>]+>", "", text)).strip().lower()
+    return re.sub(r"[^\w\- ]", "", text).replace(" ", "-")
+
+
+def _github_anchors(text: str) -> str:
+    """Each heading also answers to its GitHub anchor (nbconvert's keeps case and punctuation)."""
+
+    def add(m: re.Match) -> str:
+        body = re.sub(r'<a class="anchor-link".*?</a>', "", m.group("body"), flags=re.S)
+        slug = github_slug(body)
+        if not slug or slug == m.group("id"):
+            return m.group(0)
+        return f'<span id="{html.escape(slug)}"></span>{m.group(0)}'
+
+    return HEADING.sub(add, text)
+
+
 def _rel(target: Path, start: Path) -> str:
     """``target`` (relative to the book's root) as a URL from a page in folder ``start``."""
     return posixpath.relpath(target.as_posix(), start.as_posix() or ".")
@@ -371,7 +394,7 @@ def build(out: Path, root: Path = ROOT, pdf: bool = True, student: bool = False)
             }
             try:
                 text, _ = exporter.from_notebook_node(nb, resources=resources)
-                text = REMOTE_ASSET.sub("", text)
+                text = _github_anchors(REMOTE_ASSET.sub("", text))
                 text = _relink(text, here, root, tmp, targets)
             except DiscreteActionsError as e:
                 raise DiscreteActionsError(f"{page.source}: {e}") from None
