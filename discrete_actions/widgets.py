@@ -208,7 +208,7 @@ def _recording_pictures(sink: list[bytes]) -> Iterator[None]:
     if pub is None:
         yield
         return
-    own = "publish" in vars(pub)  # already wrapped (a panel built while another draws)
+    nested = "publish" in vars(pub)  # already wrapped: a panel built while another one draws
     original = pub.publish
 
     def publish(data, *args, **kwargs):
@@ -221,7 +221,7 @@ def _recording_pictures(sink: list[bytes]) -> Iterator[None]:
     try:
         yield
     finally:
-        if own:
+        if nested:
             pub.publish = original
         else:
             del pub.publish

@@ -374,6 +374,8 @@ def print_pdf(html_path: Path, pdf_path: Path) -> None:
 def build(out: Path, root: Path = ROOT, pdf: bool = True, student: bool = False) -> list[Page]:
     """Write the book to ``out`` (replaced whole) and return its pages."""
     out = Path(out)
+    if out.exists() and not out.is_dir():
+        raise DiscreteActionsError(f"--out {out} is a file, not a folder")
     if out.exists() and not (out / "index.html").exists() and any(out.iterdir()):
         raise DiscreteActionsError(f"--out {out} exists and is not a book: refusing to replace it")
     pages_ = pages(root, student)
@@ -404,12 +406,13 @@ def build(out: Path, root: Path = ROOT, pdf: bool = True, student: bool = False)
         index_nb = nbformat.v4.new_notebook(cells=[nbformat.v4.new_markdown_cell(_index(pages_, pdf, student))])
         resources = {"metadata": {"name": TITLE, "path": str(root)}, "book": {"root": "", "nav": ""}}
         index, _ = exporter.from_notebook_node(index_nb, resources=resources)
+        index = _relink(index, Path("."), root, tmp, targets)
         if pdf:
             printable = index.replace(_main(index), "".join([_main(index), *bodies]))
             (tmp / "print.html").write_text(printable, encoding="utf-8")
             print_pdf(tmp / "print.html", tmp / "book.pdf")
             (tmp / "print.html").unlink()  # the PDF is the printable book; the pages stay small
-        (tmp / "index.html").write_text(_relink(index, Path("."), root, tmp, targets), encoding="utf-8")
+        (tmp / "index.html").write_text(index, encoding="utf-8")
         tmp.chmod(0o755)  # mkdtemp's folder is private; a book is for reading
         if out.exists():
             shutil.rmtree(out)
