@@ -105,7 +105,14 @@ def pages(root: Path = ROOT, student: bool = False) -> list[Page]:
     guide (not in the students' edition), then the README and the data files' contract."""
     sections: list[tuple[str, Iterable[Path]]] = [
         ("The course", sorted((root / "notebooks").glob("[0-9][0-9]_*.ipynb"))),
-        ("Notes", sorted([*(root / "docs").glob("*.md"), *(root / "docs").glob("*.ipynb")])),
+        # The course's own pages (the glossary) beside the notes; the guide is its own section.
+        (
+            "Notes",
+            [
+                *sorted(p for p in (root / "notebooks").glob("*.md") if p.name != "README.md"),
+                *sorted([*(root / "docs").glob("*.md"), *(root / "docs").glob("*.ipynb")]),
+            ],
+        ),
         ("For teachers", [] if student else [root / "notebooks" / "README.md"]),
         ("About the repository", [root / "README.md", root / "data" / "README.md"]),
     ]
