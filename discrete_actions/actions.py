@@ -25,7 +25,7 @@ error. The significant cells of a centroid with a significant D are its discrete
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -34,7 +34,7 @@ import numpy as np
 # of `import discrete_actions.pipeline` (0.95 s -> 0.37 s).
 from . import naming
 from .checks import TIE_TOL, DiscreteActionsError, Seed, check_alpha, check_choice, check_int, check_random_state
-from .config import CORRECTIONS
+from .config import CORRECTIONS, MAX_RANDOMIZATIONS
 from .experiences import PARAM_RANGE
 
 
@@ -106,13 +106,48 @@ class ActionTest:
             return np.where(self.N_c > 0, self.n_c / self.N_c, np.nan)
 
 
+CHUNK = 2000  # null draws made and tested at once: the memory of a test does not grow with R
+
+
+def _rank_chunks(N: int, R: int, rng: np.random.Generator) -> Iterator[np.ndarray]:
+    """The rows of ``null_ranks(N, R, rng)``, ``CHUNK`` at a time (the same numbers: numpy's
+    ``permuted`` draws row after row, so chunks of rows continue one stream)."""
+    for start in range(0, R, CHUNK):
+        b = min(CHUNK, R - start)
+        perms = rng.permuted(np.broadcast_to(np.arange(N), (b, N)), axis=1)
+        yield np.argsort(perms, axis=1).astype(np.int32)
+
+
 def null_ranks(N: int, randomizations: int = 5000, seed: Seed = 0) -> np.ndarray:
     """(R, N) ranks of R random permutations of N experiences: ``ranks < m`` is a uniformly
     random m-subset in each row. One matrix can serve every centroid and every grid."""
-    R = check_int("randomizations", randomizations, 1, 10_000_000)
-    rng = check_random_state(seed)
-    perms = rng.permuted(np.broadcast_to(np.arange(N), (R, N)), axis=1)
-    return np.argsort(perms, axis=1).astype(np.int32)
+    R = check_int("randomizations", randomizations, 1, MAX_RANDOMIZATIONS)
+    return np.concatenate(list(_rank_chunks(N, R, check_random_state(seed))))
+
+
+@dataclass(frozen=True)
+class NullDraws:
+    """``null_ranks(N, R, seed)`` without holding it: ``chunks()`` makes its rows again, in
+    chunks, every time it is read, from ``seed`` (an int or a SeedSequence, never a Generator,
+    whose state would move on). For a large R, where the matrix (R x N x 4 bytes) would not fit
+    (``Pipeline.null_ranks`` chooses)."""
+
+    N: int
+    R: int
+    seed: int | np.random.SeedSequence
+
+    def __post_init__(self) -> None:
+        check_int("N", self.N, 1)
+        check_int("randomizations", self.R, 1, MAX_RANDOMIZATIONS)
+        if isinstance(self.seed, np.random.Generator):
+            raise DiscreteActionsError("NullDraws needs a seed it can restart from (an int or a SeedSequence)")
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        return (self.R, self.N)
+
+    def chunks(self) -> Iterator[np.ndarray]:
+        return _rank_chunks(self.N, self.R, check_random_state(self.seed))
 
 
 def test_action(
@@ -122,15 +157,16 @@ def test_action(
     randomizations: int = 5000,
     seed: Seed = 0,
     centroid: int = -1,
-    ranks: np.ndarray | None = None,
+    ranks: np.ndarray | NullDraws | None = None,
 ) -> ActionTest:
     """Test whether the ``selected`` wheels experiences (bool, N) depend on their ``cells``.
 
     ``cells`` gives each wheels experience's cell index in [0, n_cells); ``centroid`` only
-    labels the result. The null draws come from ``ranks`` (see ``null_ranks``) if given,
-    otherwise from ``seed``; each row's first m experiences are one random m-subset.
+    labels the result. The null draws come from ``ranks`` (see ``null_ranks``, ``NullDraws``)
+    if given, otherwise from ``seed``; each row's first m experiences are one random m-subset.
+    They are made and used ``CHUNK`` rows at a time.
     """
-    R = check_int("randomizations", randomizations, 1, 10_000_000)
+    R = check_int("randomizations", randomizations, 1, MAX_RANDOMIZATIONS)
     N = len(cells)
     m = int(selected.sum())
     onehot = np.zeros((N, n_cells))
@@ -141,17 +177,23 @@ def test_action(
         ones = np.ones(n_cells)
         return ActionTest(centroid, 0, n_c, N_c, 0.0, 1.0, np.zeros(0), ones, ones)
     D = float(kl_statistic(n_c, N_c))
-    if ranks is None:
-        ranks = null_ranks(N, R, seed)
-    elif ranks.shape != (R, N):
+    if ranks is not None and ranks.shape != (R, N):
         raise DiscreteActionsError(f"ranks must have shape ({R}, {N}), got {ranks.shape}")
+    if ranks is None:
+        chunks = _rank_chunks(N, R, check_random_state(seed))
+    elif isinstance(ranks, NullDraws):
+        chunks = ranks.chunks()
+    else:
+        chunks = (ranks[start : start + CHUNK] for start in range(0, R, CHUNK))
     null_D = np.empty(R)
     exceed_cells = np.zeros(n_cells)
-    for start in range(0, R, 2000):  # in batches, to bound memory
-        b = min(2000, R - start)
-        draws = (ranks[start : start + b] < m).astype(np.float64) @ onehot  # (b, cells)
+    start = 0
+    for block in chunks:
+        b = len(block)
+        draws = (block < m).astype(np.float64) @ onehot  # (b, cells)
         null_D[start : start + b] = kl_statistic(draws, N_c)
         exceed_cells += np.sum(draws >= n_c - TIE_TOL, axis=0)
+        start += b
     p = (1 + np.sum(null_D >= D - TIE_TOL)) / (1 + R)
     from scipy import stats
 

@@ -14,6 +14,8 @@ import numpy as np
 
 # What a seed may be, everywhere in the package (see ``check_random_state``).
 Seed = int | np.random.SeedSequence | np.random.Generator
+# The largest integer seed anywhere (a data file stores its seed as int64).
+MAX_SEED = 2**63 - 1
 
 # A randomization test counts a draw "at least as extreme" as the observed statistic within this
 # tolerance, so that a draw equal to it up to rounding (a different summation order) is a tie.
@@ -27,12 +29,22 @@ class DiscreteActionsError(ValueError):
 
 def check_int(name: str, value: object, lo: int | None = None, hi: int | None = None) -> int:
     """Return ``value`` as an int, or raise naming ``name`` and the valid range."""
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
-        raise DiscreteActionsError(f"{name} must be an integer, got {value!r}")
+    if not _is_int(value):
+        raise DiscreteActionsError(f"{name} must be an integer in {_range(lo, hi)}, got {_shown(value)}")
     v = int(value)
     if (lo is not None and v < lo) or (hi is not None and v > hi):
         raise DiscreteActionsError(f"{name} must be in {_range(lo, hi)}, got {v}")
     return v
+
+
+def _is_int(value: object) -> bool:
+    return isinstance(value, (int, np.integer)) and not isinstance(value, (bool, np.bool_))
+
+
+def _is_real(value: object) -> bool:
+    """An int or a float (Python's or numpy's): never a bool, a str, bytes or a Decimal, which
+    ``float()`` would take and the package would then carry around as they are."""
+    return _is_int(value) or isinstance(value, (float, np.floating))
 
 
 def check_float(
@@ -44,22 +56,73 @@ def check_float(
     open_lo: bool = False,
     open_hi: bool = False,
 ) -> float:
-    """Return ``value`` as a finite float in the range, or raise naming ``name``."""
-    try:
-        v = float(value)  # type: ignore[arg-type]  # any object: float() takes it or raises, caught below
-    except (TypeError, ValueError):
-        raise DiscreteActionsError(f"{name} must be a number, got {value!r}") from None
-    bad = not math.isfinite(v)
+    """Return ``value`` as a finite float in the range, or raise naming ``name``.
+
+    Only numbers pass (int, float, numpy's): a string, bytes, a bool or a Decimal is refused
+    with the range it should be in, so no caller stores ``"0.01"`` for a level."""
+    rng = _float_range(lo, hi, open_lo, open_hi)
+    if not _is_real(value):
+        raise DiscreteActionsError(f"{name} must be {_number(rng)}, got {_shown(value)}")
+    v = float(value)  # type: ignore[arg-type]  # _is_real: an int or a float
+    if not math.isfinite(v):  # NaN is in no range: say what a finite value may be
+        raise DiscreteActionsError(f"{name} must be {_number(rng, finite=True)}, got {value!r}")
+    bad = False
     if lo is not None:
         bad |= v <= lo if open_lo else v < lo
     if hi is not None:
         bad |= v >= hi if open_hi else v > hi
     if bad:
-        lb = "(" if open_lo else "["
-        rb = ")" if open_hi else "]"
-        rng = f"{lb}{'-inf' if lo is None else _fmt(lo)}, {'inf' if hi is None else _fmt(hi)}{rb}"
-        raise DiscreteActionsError(f"{name} must be in {rng}, got {value!r}")
+        raise DiscreteActionsError(f"{name} must be {rng}, got {value!r}")
     return v
+
+
+def _float_range(lo: float | None, hi: float | None, open_lo: bool, open_hi: bool) -> str:
+    """``in [lo, hi]`` (brackets open or closed), or '' with no bound at all."""
+    if lo is None and hi is None:
+        return ""
+    lb = "(" if open_lo or lo is None else "["
+    rb = ")" if open_hi or hi is None else "]"
+    return f"in {lb}{'-inf' if lo is None else _fmt(lo)}, {'inf' if hi is None else _fmt(hi)}{rb}"
+
+
+def _number(rng: str, finite: bool = False) -> str:
+    return ("a finite number" if finite else "a number") + (f" {rng}" if rng else "")
+
+
+def _shown(value: object) -> str:
+    """A value as an error shows it, with its type when that is what is wrong."""
+    text = repr(value)
+    text = text if len(text) <= 80 else text[:60] + "..." + text[-10:]
+    return f"{text} (a {type(value).__name__})"
+
+
+def parse_int(name: str, text: object, lo: int | None = None, hi: int | None = None) -> int:
+    """A command-line integer: ``text`` (a str, or already an int) as an int in [lo, hi],
+    or one line naming ``name``, the text and the range."""
+    if isinstance(text, str):
+        try:
+            value: object = int(text.strip())
+        except ValueError:
+            raise DiscreteActionsError(f"{name} must be an integer in {_range(lo, hi)}, got {text!r}") from None
+    else:
+        value = text
+    return check_int(name, value, lo, hi)
+
+
+def parse_float(
+    name: str, text: object, lo: float | None = None, hi: float | None = None, *, open_lo: bool = False,
+    open_hi: bool = False,
+) -> float:  # fmt: skip
+    """A command-line number: ``text`` (a str, or already a number) as ``check_float`` does."""
+    if isinstance(text, str):
+        try:
+            value: object = float(text.strip())
+        except ValueError:
+            rng = _float_range(lo, hi, open_lo, open_hi)
+            raise DiscreteActionsError(f"{name} must be {_number(rng)}, got {text!r}") from None
+    else:
+        value = text
+    return check_float(name, value, lo, hi, open_lo=open_lo, open_hi=open_hi)
 
 
 def check_alpha(alpha: object, name: str = "alpha") -> float:
@@ -102,4 +165,6 @@ def _range(lo: int | None, hi: int | None) -> str:
         return f"[{lo}, {hi}]"
     if lo is not None:
         return f"[{lo}, inf)"
-    return f"(-inf, {hi}]"
+    if hi is not None:
+        return f"(-inf, {hi}]"
+    return "(-inf, inf)"

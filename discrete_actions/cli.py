@@ -6,6 +6,15 @@ sweep.py), ``plan`` plans with the actions it finds, ``course`` copies the noteb
 class, ``doctor`` checks the installation. Each command parses its options here and leaves the
 work, and the files it writes, to the library (``report.write``, ``planning.write``).
 Every error in the input is one line on stderr and a non-zero exit, never a traceback.
+
+Options are read as text and checked by ``checks.parse_int``/``parse_float`` and the library's
+own checks with the flag's name (``--alpha``), all before any computation, so that every bad
+value is one line naming the flag, the value and the allowed range. ``run_command`` maps what
+a command raises to the exit codes (``EXIT_CODES``): 2 bad input (``DiscreteActionsError``,
+argparse's usage errors), 1 a failure of the machine (an ``OSError`` while writing: a full disk,
+a folder removed under us; a backend that broke down), 130 and 143 Ctrl-C and SIGTERM, 70 an
+internal error (a bug: one line asking for a report, no traceback unless
+``DISCRETE_ACTIONS_TRACEBACK=1``).
 """
 
 from __future__ import annotations
@@ -16,52 +25,49 @@ import time
 from collections.abc import Callable, Sequence
 from typing import TYPE_CHECKING
 
-from .checks import DiscreteActionsError
+from .checks import DiscreteActionsError, parse_float, parse_int
 
 if TYPE_CHECKING:
     from .config import Config
-
-
-def _nonneg_int(text: str) -> int:
-    try:
-        v = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"must be an integer, got {text!r}") from None
-    if v < 0:
-        raise argparse.ArgumentTypeError(f"must be >= 0, got {v}")
-    return v
-
-
-def _band(text: str) -> int | None:
-    if text.lower() == "none":
-        return None
-    try:
-        return int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"must be an integer radius or 'none', got {text!r}") from None
 
 
 def _data_argument(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--data", default=None, help="an experience set .npz (default: the shipped one)")
 
 
-# The reproduce options: one per Config field, with its type, and its help without the default,
-# which comes from Config itself (its one home).
-_CONFIG_HELP: dict[str, tuple[Callable[[str], object], str]] = {
-    "L": (int, "L-sequence length in samples (100 samples = 1 s)"),
-    "M": (int, "L-sequences sampled for clustering"),
-    "k": (int, "number of centroids"),
-    "band": (_band, "Sakoe-Chiba radius (0: Euclidean), or 'none' for full DTW"),
-    "engine": (str, "alphabet engine: numba (fast DTW), tslearn (the reference DTW) or features (baseline)"),
-    "grid": (int, "grid cells per axis"),
-    "alpha": (float, "significance level"),
-    "experience_alpha": (float, "distinctive-experience level"),
-    "correction": (str, "multiple-comparison correction"),
-    "test": (str, "centroid test, one step of a method: not with --method"),
-    "screen": (str, "centroids to analyse, one step of a method: not with --method"),
-    "seed": (int, "random seed"),
-    "randomizations": (int, "randomizations R"),
+EXIT_CODES = {"ok": 0, "failure": 1, "bad input": 2, "internal error": 70, "Ctrl-C": 130, "SIGTERM": 143}
+REPORT = (
+    "please report it, with the command line and the output of `python -m discrete_actions doctor`, "
+    "to the package's maintainers (the issue tracker of the repository it came from)"
+)
+TRACEBACK_ENV = "DISCRETE_ACTIONS_TRACEBACK"  # set to 1: an internal error shows its traceback
+
+
+class Parser(argparse.ArgumentParser):
+    """argparse with one-line usage errors: ``PROG: error: MESSAGE (see PROG --help)``, exit 2."""
+
+    def error(self, message: str):  # type: ignore[override]  # argparse's NoReturn
+        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
+# The reproduce options: one per Config field, with its kind, and its help without the default,
+# which comes from Config itself (its one home). Values are read as text and checked in _config.
+_CONFIG_HELP: dict[str, tuple[str, str]] = {
+    "L": ("int", "L-sequence length in samples (100 samples = 1 s)"),
+    "M": ("int", "L-sequences sampled for clustering"),
+    "k": ("int", "number of centroids"),
+    "band": ("band", "Sakoe-Chiba radius (0: Euclidean), or 'none' for full DTW"),
+    "engine": ("str", "alphabet engine: numba (fast DTW), tslearn (the reference DTW) or features (baseline)"),
+    "grid": ("int", "grid cells per axis"),
+    "alpha": ("float", "significance level"),
+    "experience_alpha": ("float", "distinctive-experience level"),
+    "correction": ("str", "multiple-comparison correction"),
+    "test": ("str", "centroid test, one step of a method: not with --method"),
+    "screen": ("str", "centroids to analyse, one step of a method: not with --method"),
+    "seed": ("int", "random seed"),
+    "randomizations": ("int", "randomizations R"),
 }
+FLAGS = {name: f"--{name.replace('_', '-')}" for name in _CONFIG_HELP}  # field -> the flag as typed
 
 
 def _config_arguments(parser: argparse.ArgumentParser) -> None:
@@ -70,13 +76,13 @@ def _config_arguments(parser: argparse.ArgumentParser) -> None:
 
     choices = {"engine": ALPHABET_ENGINES, "correction": CORRECTIONS, "test": TESTS, "screen": SCREENS}
     defaults = Config()
-    for name, (kind, text) in _CONFIG_HELP.items():
+    for name, (_kind, text) in _CONFIG_HELP.items():
         default = getattr(defaults, name)
         among = f": {', '.join(choices[name])}" if name in choices else ""
         shown = "none" if default is None else default
         if name in METHOD_STEPS:  # None: the method's; given, the one configuration it names
             default, shown = None, "the method's"
-        parser.add_argument(f"--{name.replace('_', '-')}", dest=name, type=kind, default=default,
+        parser.add_argument(FLAGS[name], dest=name, default=default,
                             help=f"{text}{among} (default {shown})")  # fmt: skip
 
 
@@ -84,9 +90,23 @@ METHOD_STEPS = ("test", "screen")  # the fields a named method fixes (config.MET
 
 
 def _config(args: argparse.Namespace) -> Config:
-    from .config import Config
+    """The Config the options ask for; every error names the flag (``--alpha``)."""
+    from .config import INT_LIMITS, Config, check_fields
 
-    return Config(**{name: getattr(args, name) for name in _CONFIG_HELP})
+    values: dict[str, object] = {}
+    for name, (kind, _text) in _CONFIG_HELP.items():
+        text, flag = getattr(args, name), FLAGS[name]
+        if kind == "int":
+            values[name] = parse_int(flag, text, *INT_LIMITS[name])
+        elif kind == "band":
+            none = text is None or (isinstance(text, str) and text.strip().lower() == "none")
+            values[name] = None if none else parse_int(flag, text, 0, INT_LIMITS["L"][1] - 1)
+        elif kind == "float":
+            values[name] = parse_float(flag, text, 0.0, 1.0, open_lo=True, open_hi=True)  # both are levels
+        else:
+            values[name] = text
+    check_fields(values, FLAGS)  # the ranges and the pairs (--band below --L), with the flags' names
+    return Config(**values)
 
 
 def _methods(args: argparse.Namespace) -> tuple[str, ...]:

@@ -22,9 +22,10 @@ and ``Config.variant`` says which. ``replace(method=m)`` resets both to the new 
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import asdict, dataclass
 
-from .checks import DiscreteActionsError, check_alpha, check_choice, check_int
+from .checks import MAX_SEED, DiscreteActionsError, check_alpha, check_choice, check_int
 
 ENGINES = ("numba", "tslearn")  # numba: discrete_actions.dtw; tslearn: the reference
 FEATURES = "features"  # not DTW: k-means on window summary features (baselines.py, issue 15)
@@ -42,6 +43,73 @@ METHOD_TEXT = {
     "paper": "the paper's procedure: window-level G-test screen, only the wheels controller's + centroids",
     "all-centroids": "experience-level randomization test, every centroid to the KL test",
 }
+
+
+# The documented maxima of every size parameter (README "Limits", data/README.md), checked
+# before any work. Each keeps memory bounded: the L-sequences take M x L x 40 bytes (at most
+# MAX_SEQUENCE_CELLS x 40 = 2 GB), full DTW keeps (L + 1)^2 floats per thread (L = 2000: 32 MB;
+# no experience is longer than 20 s = 2000 samples), and each tested centroid keeps its R null
+# statistics (R = 10^6: 8 MB; the randomization draws themselves are made in chunks).
+MAX_L = 2000
+MAX_M = 1_000_000
+MAX_SEQUENCE_CELLS = 50_000_000  # M x L
+MAX_K = 100
+MAX_GRID = 50
+MAX_ITER = 1000
+MAX_RANDOMIZATIONS = 1_000_000
+# (low, high) of every integer field, the one home of these ranges (the CLI's messages use them).
+INT_LIMITS: dict[str, tuple[int, int]] = {
+    "L": (2, MAX_L),
+    "M": (1, MAX_M),
+    "k": (1, MAX_K),
+    "max_iter": (1, MAX_ITER),
+    "grid": (1, MAX_GRID),
+    "seed": (0, MAX_SEED),
+    "randomizations": (1, MAX_RANDOMIZATIONS),
+}
+
+
+def check_fields(values: Mapping[str, object], names: Mapping[str, str] | None = None) -> None:
+    """Check the ``Config`` fields in ``values`` (field -> value; missing ones are skipped),
+    each error naming the field as ``names`` spells it (the CLI's ``--alpha``; default the
+    field's own name): one line with the value and what is allowed. ``Config`` runs it on itself."""
+
+    def n(field: str) -> str:
+        return (names or {}).get(field, field)
+
+    for field, (lo, hi) in INT_LIMITS.items():
+        if field in values:
+            check_int(n(field), values[field], lo, hi)
+    L = values.get("L")
+    top = MAX_L if L is None else int(L)  # type: ignore[call-overload]  # an int: checked above
+    band = values.get("band")
+    if band is not None:
+        check_int(n("band"), band, 0, None)
+        if band > top - 1:  # type: ignore[operator]  # an int: checked above
+            where = "" if L is None else f" (below {n('L')} {L})"
+            raise DiscreteActionsError(f"{n('band')} must be in [0, {top - 1}]{where}, got {band}")
+    if values.get("stride") is not None:
+        check_int(n("stride"), values["stride"], 1, top)
+    if "engine" in values:
+        check_choice(n("engine"), values["engine"], ALPHABET_ENGINES)
+        if values["engine"] == FEATURES and values.get("band") is not None:
+            raise DiscreteActionsError(
+                f"{n('band')} must be none with {n('engine')} {FEATURES!r} (no DTW), got {values['band']}"
+            )
+    if "method" in values:
+        check_choice(n("method"), values["method"], METHODS)
+    for field, choices in (("test", TESTS), ("screen", SCREENS), ("correction", CORRECTIONS)):
+        if values.get(field) is not None:
+            check_choice(n(field), values[field], choices)
+    for field in ("alpha", "experience_alpha"):
+        if field in values:
+            check_alpha(values[field], n(field))
+    M = values.get("M")
+    if L is not None and M is not None and int(M) * top > MAX_SEQUENCE_CELLS:  # type: ignore[call-overload]
+        raise DiscreteActionsError(
+            f"{n('M')} x {n('L')} must be at most {MAX_SEQUENCE_CELLS:,} (the L-sequences take M x L x 40 bytes), "
+            f"got {M} x {L} = {int(M) * top:,}"  # type: ignore[call-overload]
+        )
 
 
 def band_label(band: int | None) -> str:
@@ -85,29 +153,10 @@ class Config:
     randomizations: int = 5000
 
     def __post_init__(self) -> None:
-        check_int("L", self.L, 2, 100_000)
-        check_int("M", self.M, 1, 10_000_000)
-        check_int("k", self.k, 1, 10_000)
-        if self.band is not None:
-            check_int("band", self.band, 0, self.L - 1)
-        if self.stride is not None:
-            check_int("stride", self.stride, 1, self.L)
-        check_int("max_iter", self.max_iter, 1, 1000)
-        check_choice("engine", self.engine, ALPHABET_ENGINES)
-        if self.engine == FEATURES and self.band is not None:
-            raise DiscreteActionsError(f"band must be None with engine {FEATURES!r} (no DTW), got {self.band}")
-        check_choice("method", self.method, METHODS)
+        check_fields(asdict(self))  # every range, with the field's own name
         for name, value in METHOD_FIELDS[self.method].items():
             if getattr(self, name) is None:
                 object.__setattr__(self, name, value)  # frozen: the method's value, once
-        check_choice("test", self.test, TESTS)
-        check_choice("screen", self.screen, SCREENS)
-        check_alpha(self.alpha, "alpha")
-        check_alpha(self.experience_alpha, "experience_alpha")
-        check_int("grid", self.grid, 1, 50)
-        check_choice("correction", self.correction, CORRECTIONS)
-        check_int("seed", self.seed, 0)
-        check_int("randomizations", self.randomizations, 1, 10_000_000)
 
     def replace(self, **changes) -> Config:
         """A copy with ``changes``; a new ``method`` brings its own test and screen unless

@@ -84,8 +84,18 @@ def write_lab_settings(prefix: str | os.PathLike = sys.prefix) -> Path:
     (kept: every other override). In the "full" mode an off-screen panel can vanish."""
     from .files import write_text
 
+    from .checks import DiscreteActionsError
+
     path = lab_overrides_path(prefix)
-    doc = json.loads(path.read_text(encoding="utf-8")) if path.exists() else {}
+    try:
+        doc = json.loads(path.read_text(encoding="utf-8")) if path.exists() else {}
+    except (OSError, UnicodeDecodeError, ValueError, RecursionError) as e:
+        raise DiscreteActionsError(f"--lab-settings: cannot read JupyterLab's overrides {str(path)!r} ({e})") from None
+    if not isinstance(doc, dict) or not isinstance(doc.get(TRACKER, {}), dict):
+        raise DiscreteActionsError(
+            f"--lab-settings: JupyterLab's overrides {str(path)!r} are not a JSON object of settings; "
+            "fix or remove the file first"
+        )
     doc.setdefault(TRACKER, {})["windowingMode"] = "defer"
     path.parent.mkdir(parents=True, exist_ok=True)
     return write_text(path, json.dumps(doc, indent=2) + "\n")

@@ -34,7 +34,7 @@ from typing import Any
 import numpy as np
 
 from . import __version__
-from .checks import DiscreteActionsError, check_choice, check_float, check_int
+from .checks import MAX_SEED, DiscreteActionsError, check_choice, check_float, check_int
 from .controllers import CONTROLLERS, Controller, Null, OpenSpace, Wheels
 from .files import atomic_write, check_out_file, fault, package_dir
 from .naming import STILL_SPEED
@@ -286,6 +286,9 @@ def record(sim: Simulator, controller: Controller, duration: float) -> Recording
     )
 
 
+MAX_RUNS = 5_000  # runs in one set: at 20 s and 89 bytes a tick, under 900 MB, so load (1 GiB) reads it back
+
+
 def check_plan(
     seed: int,
     n_wheels: int,
@@ -293,23 +296,34 @@ def check_plan(
     n_open_space: int,
     param_range: tuple[float, float],
     duration_range: tuple[float, float],
+    names: dict[str, str] | None = None,
 ) -> tuple[int, dict[str, int], tuple[float, float], tuple[float, float]]:
     """The arguments of an experience set's plan (``collect``, ``control.smooth_set``), checked:
-    (seed, runs per controller, (low, high) wheel speeds, (low, high) durations)."""
-    seed = check_int("seed", seed, 0)
+    (seed, runs per controller, (low, high) wheel speeds, (low, high) durations). ``names``
+    spells the arguments in errors (the CLI's ``--wheels``; default their own names)."""
+
+    def n(arg: str) -> str:
+        return (names or {}).get(arg, arg)
+
+    seed = check_int(n("seed"), seed, 0, MAX_SEED)  # the file stores it as int64
     counts = {
-        "wheels": check_int("n_wheels", n_wheels, 0, 100_000),
-        "null": check_int("n_null", n_null, 0, 100_000),
-        "open_space": check_int("n_open_space", n_open_space, 0, 100_000),
+        "wheels": check_int(n("n_wheels"), n_wheels, 0, MAX_RUNS),
+        "null": check_int(n("n_null"), n_null, 0, MAX_RUNS),
+        "open_space": check_int(n("n_open_space"), n_open_space, 0, MAX_RUNS),
     }
+    together = f"{n('n_wheels')} + {n('n_null')} + {n('n_open_space')}"
     if sum(counts.values()) == 0:
-        raise DiscreteActionsError("the experience set is empty: n_wheels + n_null + n_open_space must be at least 1")
-    lo, hi = (check_float("param_range", v, -MAX_WHEEL_SPEED, MAX_WHEEL_SPEED) for v in param_range)
+        raise DiscreteActionsError(f"the experience set is empty: {together} must be at least 1")
+    if sum(counts.values()) > MAX_RUNS:
+        raise DiscreteActionsError(f"{together} must be at most {MAX_RUNS} runs, got {sum(counts.values())}")
+    lo, hi = (check_float(n("param_range"), v, -MAX_WHEEL_SPEED, MAX_WHEEL_SPEED) for v in param_range)
     if lo > hi:
-        raise DiscreteActionsError(f"param_range must be (low, high) with low <= high, got {param_range!r}")
-    dlo, dhi = (check_float("duration_range", v, *DURATION_RANGE) for v in duration_range)
+        raise DiscreteActionsError(f"{n('param_range')} must be (low, high) with low <= high, got {param_range!r}")
+    dlo, dhi = (check_float(n("duration_range"), v, *DURATION_RANGE) for v in duration_range)
     if dlo > dhi:
-        raise DiscreteActionsError(f"duration_range must be (low, high) with low <= high, got {duration_range!r}")
+        raise DiscreteActionsError(
+            f"{n('duration_range')} must be (low, high) with low <= high, got {duration_range!r}"
+        )
     return seed, counts, (lo, hi), (dlo, dhi)
 
 
@@ -403,7 +417,7 @@ def _pymunk_version() -> str:
 MAX_DATA_BYTES = 2**30  # 1 GiB
 LIGHT_BYTES = 64 * 2**20  # 64 MiB
 MAX_EXPANSION = 20
-MAX_SEED = 2**63 - 1  # the file stores the seed as int64
+# MAX_SEED (checks): the file stores the seed as int64
 NOT_CODE = "experience sets are zip archives of plain arrays and never contain code"
 
 # Per key: the kind of dtype ("text": unicode strings; "real": float or integer; "int"; "bool")

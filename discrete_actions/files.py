@@ -18,7 +18,10 @@ The file contract (data/README.md, "The file contract"):
   folder writable, a file not a folder) before any computation, in one line naming the flag.
 - ``exit_on_sigterm`` makes SIGTERM a clean exit (143) that runs every cleanup, as Ctrl-C does.
 - ``fault`` is a test hook: ``DISCRETE_ACTIONS_FAULT=STAGE:ACTION`` pauses, raises or kills the
-  process at a named stage, so that the tests can interrupt a write at a known point.
+  process at a named stage, or has it signal itself half a second later (inside the compiled
+  clustering), so that the tests can interrupt a write or a computation at a known point.
+- ``signal_exit`` finds the Ctrl-C or SIGTERM inside an exception that wraps it (numba's
+  ``SystemError: ... returned a result with an exception set``), so the CLI exits 130 or 143.
 
 The notebooks and the shipped experience set live in the repository's ``notebooks/`` and
 ``data/``; a wheel carries them as ``discrete_actions._notebooks`` and ``discrete_actions._data``
@@ -47,7 +50,8 @@ from .checks import DiscreteActionsError
 # A temporary file of ``atomic_write``: ".NAME.PID.RANDOM.tmp".
 _LEFTOVER = re.compile(r"^\.(?P<name>.+)\.(?P<pid>[0-9]+)\.(?P<rand>[0-9a-f]{8})\.tmp$")
 SET_SCHEMA = "discrete-actions/set/1"
-FAULT_ENV = "DISCRETE_ACTIONS_FAULT"  # test hook: STAGE:pause, STAGE:raise or STAGE:kill
+FAULT_ENV = "DISCRETE_ACTIONS_FAULT"  # test hook: STAGE:pause|raise|kill|interrupt|terminate
+FAULT_DELAY = 0.5  # s: ``interrupt`` and ``terminate`` signal the process this long after the stage
 _NAME_MAX = 255  # bytes in one path component (Linux, macOS)
 _TMP_OVERHEAD = len(".") + len(".4194304.") + 8 + len(".tmp")  # what the temporary name adds
 
@@ -58,7 +62,10 @@ def fault(stage: str) -> None:
 
     ``pause`` prints ``fault: paused at STAGE`` on stderr and waits for a signal (a test then
     sends SIGINT, SIGTERM or SIGKILL); ``raise`` raises OSError (a failure halfway); ``kill``
-    sends the process SIGKILL. Unset (always, outside the tests), it does nothing.
+    sends the process SIGKILL; ``interrupt`` and ``terminate`` print ``fault: signal at STAGE``
+    and send the process SIGINT or SIGTERM ``FAULT_DELAY`` seconds later from a thread, while
+    the main thread goes on (into compiled code: the clustering). Unset (always, outside the
+    tests), it does nothing.
     """
     value = os.environ.get(FAULT_ENV)
     if not value:
@@ -74,13 +81,43 @@ def fault(stage: str) -> None:
         raise OSError(f"fault injected at {stage} ({FAULT_ENV})")
     elif action == "kill":
         os.kill(os.getpid(), signal.SIGKILL)
+    elif action in ("interrupt", "terminate"):
+        import threading
+
+        sig = signal.SIGINT if action == "interrupt" else signal.SIGTERM
+        print(f"fault: signal at {stage}", file=sys.stderr, flush=True)
+        timer = threading.Timer(FAULT_DELAY, os.kill, (os.getpid(), sig))
+        timer.daemon = True
+        timer.start()
     else:
-        raise DiscreteActionsError(f"{FAULT_ENV} must be STAGE:pause, STAGE:raise or STAGE:kill, got {value!r}")
+        raise DiscreteActionsError(
+            f"{FAULT_ENV} must be STAGE:pause, STAGE:raise, STAGE:kill, STAGE:interrupt or STAGE:terminate, "
+            f"got {value!r}"
+        )
 
 
 # -- signals ----------------------------------------------------------------------------------
 def _terminate(signum: int, frame: object) -> None:
     raise SystemExit(128 + signum)
+
+
+def signal_exit(e: BaseException) -> int | None:
+    """The exit code of the signal behind ``e`` (130 for Ctrl-C, 128 + n for a signal that
+    ``exit_on_sigterm`` turned into SystemExit), or None if no signal is behind it.
+
+    Compiled code (numba) that is interrupted returns with the KeyboardInterrupt set, and
+    numba raises ``SystemError: ... returned a result with an exception set`` from it: the
+    signal is the exception's cause (or context)."""
+    seen: set[int] = set()
+    cur: BaseException | None = e
+    while cur is not None and id(cur) not in seen:
+        seen.add(id(cur))
+        if isinstance(cur, KeyboardInterrupt):
+            return 128 + signal.SIGINT
+        if isinstance(cur, SystemExit) and isinstance(cur.code, int) and cur.code > 128:
+            return cur.code
+        cur = cur.__cause__ or cur.__context__
+    return None
 
 
 def exit_on_sigterm() -> None:

@@ -32,7 +32,7 @@ import numpy as np
 # scipy.stats is imported inside the functions that use it: at module level it was two thirds
 # of `import discrete_actions.pipeline` (0.95 s -> 0.37 s).
 from .checks import TIE_TOL, Seed, check_alpha, check_choice, check_int, check_random_state
-from .config import TESTS
+from .config import MAX_RANDOMIZATIONS, TESTS
 from .controllers import CONTROLLERS
 
 
@@ -107,7 +107,7 @@ def test_centroids(
     label shuffles, ties within ``TIE_TOL``; ``gtest``: the 2 x 2 G-test on window counts.
     """
     test = check_choice("test", test, TESTS)
-    R = check_int("randomizations", randomizations, 1, 10_000_000)
+    R = check_int("randomizations", randomizations, 1, MAX_RANDOMIZATIONS)
     names = tuple(c for c in CONTROLLERS if np.any(controller == c))
     d = np.stack([_d(controller == c, n) for c in names])
     if test == "gtest":

@@ -43,11 +43,13 @@ from . import lsequences as lseq
 from .checks import DiscreteActionsError, Seed, check_choice, check_int, check_random_state
 from .config import FEATURES, SCREENS, TESTS, Config
 from .experiences import PARAM_RANGE, ExperienceSet
+from .files import fault
 from .lsequences import Sequences
 
 __all__ = ["SCREENS", "STAGES", "Config", "Pipeline", "Result", "Sequences", "Tokens"]
 
 _ALPHABET = ("L", "M", "seed", "k", "band", "max_iter", "engine")
+RANKS_BYTES = 64 * 2**20  # the grid tests' null draws are kept whole up to this size (R = 5000: 2 MB)
 STAGES = {
     "sequences": ("L", "M", "seed"),
     "alphabet": _ALPHABET,
@@ -183,13 +185,27 @@ class Pipeline:
         check_choice("stage", stage, tuple(STAGES))
         return self._key(stage, cfg, extra) in self._cache[stage]
 
-    def check(self, cfg: Config) -> Config:
-        """Checks that need the data: L fits every experience, k at most M."""
+    def check(self, cfg: Config, names: dict[str, str] | None = None) -> Config:
+        """Checks that need the data: L fits every experience, M at most the L-sequences there
+        are, k at most M. ``names`` spells the fields in errors (the CLI's ``--L``)."""
+
+        def n(f: str) -> str:
+            return (names or {}).get(f, f)
+
+        if not isinstance(cfg, Config):
+            raise DiscreteActionsError(f"cfg must be a Config, got {type(cfg).__name__}")
+        shortest = int(self.es.lengths.min())
+        if cfg.L > shortest:
+            raise DiscreteActionsError(f"{n('L')} must be at most {shortest} (the shortest experience), got {cfg.L}")
         n_starts = lseq.n_windows(self.es, cfg.L)
         if cfg.M > n_starts:
-            raise DiscreteActionsError(f"M must be at most {n_starts} (the L-sequences there are), got {cfg.M}")
+            raise DiscreteActionsError(
+                f"{n('M')} must be at most {n_starts} (the L-sequences there are at {n('L')} {cfg.L}), got {cfg.M}"
+            )
         if cfg.k > cfg.M:
-            raise DiscreteActionsError(f"k must be at most M = {cfg.M} (the L-sequences to cluster), got {cfg.k}")
+            raise DiscreteActionsError(
+                f"{n('k')} must be at most {n('M')} = {cfg.M} (the L-sequences to cluster), got {cfg.k}"
+            )
         return cfg
 
     # -- stages -------------------------------------------------------------------------------
@@ -205,6 +221,7 @@ class Pipeline:
         ``engine="features"`` the summary-feature baseline's (issue 15), which reads the same."""
 
         def compute():
+            fault("alphabet")  # test hook (files.fault): a signal during the clustering
             if cfg.engine == FEATURES:  # the summary-feature baseline (issue 15), not DTW
                 return baselines.fit_features(self.sequences(cfg).X, cfg.k, cfg.seed)
             return alph.fit(self.sequences(cfg).X, cfg.k, cfg.band, cfg.seed, cfg.max_iter, cfg.engine)
@@ -246,6 +263,9 @@ class Pipeline:
         return act.Grid(cfg.grid, float(lo), float(hi))
 
     def grid_test(self, cfg: Config, centroid: int) -> act.ActionTest:
+        """The KL test of one centroid (an index in [0, k)) over the grid (paper 2.4)."""
+        centroid = check_int("centroid", centroid, 0, cfg.k - 1)  # -1 would silently be the last
+
         def compute():
             wheels = self.es.indices("wheels")
             cells = self.grid(cfg).cell_of(self.es.params[wheels])
@@ -279,10 +299,14 @@ class Pipeline:
             return ct.positive("wheels", cfg.alpha)
         return np.flatnonzero(ct.d[ct.controllers.index("wheels")] > 0)
 
-    def null_ranks(self, cfg: Config) -> np.ndarray:
-        """The randomizations of the grid tests, shared by every centroid and every grid."""
+    def null_ranks(self, cfg: Config) -> np.ndarray | act.NullDraws:
+        """The randomizations of the grid tests, shared by every centroid and every grid: the
+        (R, N) matrix while it is small (``RANKS_BYTES``), otherwise the same draws made again
+        in chunks for every test (memory bounded whatever R; the p-values are the same)."""
         n_wheels = len(self.es.indices("wheels"))
         seed = np.random.SeedSequence([cfg.seed, 2])
+        if cfg.randomizations * n_wheels * 4 > RANKS_BYTES:
+            return act.NullDraws(n_wheels, cfg.randomizations, seed)
         return self._cached("null_ranks", cfg, lambda: act.null_ranks(n_wheels, cfg.randomizations, seed))
 
     # -- the whole method ---------------------------------------------------------------------

@@ -69,11 +69,13 @@ from pathlib import Path
 
 import numpy as np
 
-from .checks import DiscreteActionsError, check_choice, check_float, check_int
+from .checks import MAX_SEED, DiscreteActionsError, check_choice, check_int, parse_float, parse_int
 from .config import (
     ALPHABET_ENGINES,
     CORRECTIONS,
     FEATURES,
+    INT_LIMITS,
+    MAX_SEQUENCE_CELLS,
     METHODS,
     Config,
 )  # no numerical library: `sweep --help` stays fast
@@ -85,6 +87,10 @@ DATA = ("simulated", "control")  # experiences.collect, or control.smooth_set (n
 TEST_HOOK = "DISCRETE_ACTIONS_SWEEP_TEST"
 INSTALL_HINT = "pip install 'discrete-actions[sweep]' (or: pip install 'dask[distributed]')"
 SCHEDULER_TIMEOUT = 5.0  # seconds to reach a --scheduler before giving up
+# Documented maxima (README "Limits"): a sweep's size, checked before anything is written.
+MAX_SEEDS = 10_000  # data seeds in one sweep
+MAX_SHUFFLES = 10_000  # parameter shuffles per data set
+MAX_RUNS = 5_000  # runs per simulated set (experiences.MAX_RUNS: the set stays loadable)
 STAGES = ("sequences", "alphabet", "tokens", "centroid_tests", "distinctive", "grid_test", "null_ranks")
 
 # results.csv: one row per (task, grid, alpha, correction, method, shuffle). The order here is
@@ -144,7 +150,7 @@ class BackendError(DiscreteActionsError):
 def parse_seeds(text: str | Iterable[int], flag: str = "--seeds") -> tuple[int, ...]:
     """Data seeds from ``0-9,20,31`` (inclusive ranges and/or commas) or an iterable of ints."""
     if not isinstance(text, str):
-        seeds = tuple(check_int(flag, s, 0, 2**32 - 1) for s in text)
+        seeds = tuple(check_int(flag, s, 0, MAX_SEED) for s in text)
     else:
         seeds = ()
         for part in text.split(","):
@@ -159,9 +165,15 @@ def parse_seeds(text: str | Iterable[int], flag: str = "--seeds") -> tuple[int, 
                 ) from None
             if b < a:
                 raise DiscreteActionsError(f"{flag} range {part!r} is reversed or empty: LOW-HIGH needs LOW <= HIGH")
-            seeds += tuple(check_int(flag, s, 0, 2**32 - 1) for s in range(a, b + 1))
+            check_int(flag, a, 0, MAX_SEED)
+            check_int(flag, b, 0, MAX_SEED)
+            if len(seeds) + b - a + 1 > MAX_SEEDS:  # before expanding the range, not after
+                raise DiscreteActionsError(f"{flag} must name at most {MAX_SEEDS} seeds, got {text!r}")
+            seeds += tuple(range(a, b + 1))
     if not seeds:
         raise DiscreteActionsError(f"{flag} must name at least one seed, got {text!r}")
+    if len(seeds) > MAX_SEEDS:
+        raise DiscreteActionsError(f"{flag} must name at most {MAX_SEEDS} seeds, got {len(seeds)}")
     repeated = sorted({s for s in seeds if seeds.count(s) > 1})
     if repeated:
         raise DiscreteActionsError(f"{flag} lists seed(s) {', '.join(map(str, repeated))} more than once")
@@ -193,7 +205,7 @@ def _ints(text, flag: str, lo: int, hi: int) -> tuple[int, ...]:
 
 
 def _floats(text, flag: str) -> tuple[float, ...]:
-    values = tuple(check_float(flag, v, 0.0, 1.0, open_lo=True, open_hi=True) for v in _split(text, flag))
+    values = tuple(parse_float(flag, v, 0.0, 1.0, open_lo=True, open_hi=True) for v in _split(text, flag))
     return _distinct(values, flag)
 
 
@@ -211,7 +223,7 @@ def _bands(text, flag: str = "--band") -> tuple[int | None, ...]:
             v = int(item) if isinstance(item, str) else item
         except ValueError:
             raise DiscreteActionsError(f"{flag} must be integer radii >= 0 or 'none', got {item!r}") from None
-        out.append(check_int(flag, v, 0, 100_000))
+        out.append(check_int(flag, v, 0, INT_LIMITS["L"][1] - 1))
     return _distinct(tuple(out), flag)
 
 
@@ -226,7 +238,7 @@ def _durations(text, flag: str = "--durations") -> tuple[float, float]:
     items = _split(text, flag)
     if len(items) != 2:
         raise DiscreteActionsError(f"{flag} must be LOW,HIGH seconds in [10, 20], got {text!r}")
-    lo, hi = (check_float(flag, v, 10.0, 20.0) for v in items)
+    lo, hi = (parse_float(flag, v, 10.0, 20.0) for v in items)
     if lo > hi:
         raise DiscreteActionsError(f"{flag} must be LOW,HIGH with LOW <= HIGH, got {text!r}")
     return lo, hi
@@ -295,21 +307,27 @@ class Sweep:
         # Normalise (lists from a notebook, strings from the CLI) and check, naming the flag.
         set_ = object.__setattr__
         set_(self, "seeds", parse_seeds(self.seeds))
-        set_(self, "seed", check_int("--seed", self.seed, 0, 2**32 - 1))
-        set_(self, "shuffles", check_int("--shuffles", self.shuffles, 0, 100_000))
-        set_(self, "method", _choices(self.method, "--method", METHODS))
-        set_(self, "L", _ints(self.L, "--L", 2, 100_000))
-        set_(self, "M", _ints(self.M, "--M", 1, 10_000_000))
-        set_(self, "k", _ints(self.k, "--k", 1, 10_000))
+        set_(self, "seed", check_int("--seed", self.seed, *INT_LIMITS["seed"]))
+        set_(self, "shuffles", check_int("--shuffles", self.shuffles, 0, MAX_SHUFFLES))
+        method = ("paper", "all-centroids") if self.method == "both" else self.method  # as reproduce's
+        set_(self, "method", _choices(method, "--method", METHODS))
+        set_(self, "L", _ints(self.L, "--L", *INT_LIMITS["L"]))
+        set_(self, "M", _ints(self.M, "--M", *INT_LIMITS["M"]))
+        set_(self, "k", _ints(self.k, "--k", *INT_LIMITS["k"]))
         set_(self, "band", _bands(self.band))
         set_(self, "engine", _choices(self.engine, "--engine", ALPHABET_ENGINES))
-        set_(self, "grid", _ints(self.grid, "--grid", 1, 50))
+        set_(self, "grid", _ints(self.grid, "--grid", *INT_LIMITS["grid"]))
         set_(self, "correction", _choices(self.correction, "--correction", CORRECTIONS))
         set_(self, "alpha", _floats(self.alpha, "--alpha"))
-        set_(self, "randomizations", check_int("--randomizations", self.randomizations, 1, 10_000_000))
-        set_(self, "wheels", check_int("--wheels", self.wheels, 1, 100_000))
-        set_(self, "null", check_int("--null", self.null, 0, 100_000))
-        set_(self, "open_space", check_int("--open-space", self.open_space, 0, 100_000))
+        set_(self, "randomizations", check_int("--randomizations", self.randomizations, *INT_LIMITS["randomizations"]))
+        set_(self, "wheels", check_int("--wheels", self.wheels, 1, MAX_RUNS))
+        set_(self, "null", check_int("--null", self.null, 0, MAX_RUNS))
+        set_(self, "open_space", check_int("--open-space", self.open_space, 0, MAX_RUNS))
+        runs = self.wheels + self.null + self.open_space
+        if runs > MAX_RUNS:
+            raise DiscreteActionsError(
+                f"--wheels + --null + --open-space must be at most {MAX_RUNS} runs, got {runs}"
+            )
         set_(self, "durations", _durations(self.durations))
         set_(self, "data", check_choice("--data", self.data, DATA))
         if FEATURES in self.engine and self.band != (None,):
@@ -319,6 +337,22 @@ class Sweep:
                 raise DiscreteActionsError(f"--band {b} must be at most L - 1 = {min(self.L) - 1} (--L {min(self.L)})")
         if max(self.k) > min(self.M):
             raise DiscreteActionsError(f"--k {max(self.k)} must be at most --M {min(self.M)}")
+        shortest = round(self.durations[0] * 100)  # samples (10 ms each) of the shortest run a set can hold
+        if max(self.L) > shortest:
+            raise DiscreteActionsError(
+                f"--L {max(self.L)} must be at most {shortest} (the samples of a --durations {self.durations[0]:g} s run)"
+            )
+        if max(self.M) * max(self.L) > MAX_SEQUENCE_CELLS:
+            raise DiscreteActionsError(
+                f"--M x --L must be at most {MAX_SEQUENCE_CELLS:,} (the L-sequences take M x L x 40 bytes), "
+                f"got {max(self.M)} x {max(self.L)}"
+            )
+        windows = runs * (shortest - max(self.L) + 1)  # at least this many in every set
+        if max(self.M) > windows:
+            raise DiscreteActionsError(
+                f"--M {max(self.M)} must be at most {windows} (the L-sequences of {runs} runs of "
+                f"{self.durations[0]:g} s at --L {max(self.L)}; a set may have no more)"
+            )
 
     def tasks(self) -> tuple[Task, ...]:
         """Every task, data seed first (so a seed's tasks run close together)."""
@@ -799,7 +833,7 @@ def _hooks() -> tuple[str | None, float]:
         if key == "fail":
             fail = value
         elif key == "sleep":
-            sleep = check_float(TEST_HOOK + " sleep", value, 0.0, 3600.0)
+            sleep = parse_float(TEST_HOOK + " sleep", value, 0.0, 3600.0)
         else:
             raise DiscreteActionsError(f"{TEST_HOOK} items must be fail=<task id> or sleep=<seconds>, got {item!r}")
     return fail, sleep
@@ -1160,7 +1194,7 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         help=f"S: the pipeline's Config.seed and the shuffles' root seed (default {d.seed})",
     )
     a("--shuffles", default="0", help="parameter shuffles per data set, a negative control (default 0)")
-    a("--method", default=d.method, help=f"paper and/or all-centroids (default {d.method})")
+    a("--method", default=d.method, help=f"paper and/or all-centroids, or both (default {d.method})")
     a("--k", default=str(d.k), help=f"numbers of centroids (default {d.k})")
     a("--L", default=str(d.L), help=f"L-sequence lengths (default {d.L})")
     a("--M", default=str(d.M), help=f"L-sequences sampled for clustering (default {d.M})")
@@ -1194,26 +1228,19 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     return p
 
 
-def _int_arg(flag: str, text: str, lo: int, hi: int) -> int:
-    try:
-        v = int(text)
-    except (TypeError, ValueError):
-        raise DiscreteActionsError(f"{flag} must be an integer in [{lo}, {hi}], got {text!r}") from None
-    return check_int(flag, v, lo, hi)
-
-
 def from_args(args: argparse.Namespace) -> tuple[Sweep, Backend]:
     """The sweep and the backend the command line asks for (every check names its flag)."""
     sweep = Sweep(
-        seeds=args.seeds, seed=_int_arg("--seed", args.seed, 0, 2**32 - 1),
-        shuffles=_int_arg("--shuffles", args.shuffles, 0, 100_000), method=args.method, k=args.k, L=args.L,
+        seeds=args.seeds, seed=parse_int("--seed", args.seed, *INT_LIMITS["seed"]),
+        shuffles=parse_int("--shuffles", args.shuffles, 0, MAX_SHUFFLES), method=args.method, k=args.k, L=args.L,
         M=args.M, band=args.band, engine=args.engine, grid=args.grid, correction=args.correction,
-        alpha=args.alpha, randomizations=_int_arg("--randomizations", args.randomizations, 1, 10_000_000),
-        wheels=_int_arg("--wheels", args.wheels, 1, 100_000), null=_int_arg("--null", args.null, 0, 100_000),
-        open_space=_int_arg("--open-space", args.open_space, 0, 100_000), durations=args.durations,
+        alpha=args.alpha, randomizations=parse_int("--randomizations", args.randomizations,
+                                                   *INT_LIMITS["randomizations"]),
+        wheels=parse_int("--wheels", args.wheels, 1, MAX_RUNS), null=parse_int("--null", args.null, 0, MAX_RUNS),
+        open_space=parse_int("--open-space", args.open_space, 0, MAX_RUNS), durations=args.durations,
         data=args.data,
     )  # fmt: skip
-    workers = None if args.workers is None else _int_arg("--workers", args.workers, 1, 4096)
+    workers = None if args.workers is None else parse_int("--workers", args.workers, 1, 4096)
     name = args.backend or ("dask" if args.scheduler else "loky")
     if name not in BACKENDS:
         raise DiscreteActionsError(f"--backend must be one of {', '.join(map(repr, BACKENDS))}, got {name!r}")

@@ -28,7 +28,7 @@ COMMITTED = ROOT / "docs" / "study" / "results.csv"
 # -- the features engine ------------------------------------------------------------------------------
 def test_features_engine_is_a_config_choice_without_a_band():
     assert Config(engine="features").engine == "features"
-    with pytest.raises(DiscreteActionsError, match="band must be None with engine 'features'"):
+    with pytest.raises(DiscreteActionsError, match="band must be none with engine 'features'"):
         Config(engine="features", band=0)
     with pytest.raises(DiscreteActionsError, match="engine"):
         Config(engine="kmeans")

@@ -255,7 +255,7 @@ def cli_error(capsys, *argv) -> str:
         (["--seeds", ""], ["--seeds"]),
         (["--seeds", "1", "--backend", "spark"], ["--backend", "'spark'", "'loky', 'dask'"]),
         (["--seeds", "1", "--scheduler", "tcp://127.0.0.1:1", "--workers", "2"], ["--workers", "--scheduler"]),
-        (["--seeds", "1", "--k", "0"], ["--k", "[1, 10000]", "0"]),
+        (["--seeds", "1", "--k", "0"], ["--k", "[1, 100]", "0"]),
         (["--seeds", "1", "--alpha", "2"], ["--alpha", "(0, 1)"]),
         (["--seeds", "1", "--method", "best"], ["--method", "'paper'"]),
         (["--seeds", "1", "--workers", "0"], ["--workers", "[1, 4096]"]),
