@@ -20,6 +20,7 @@ internal error (a bug: one line asking for a report, no traceback unless
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 import time
 from collections.abc import Callable, Sequence
@@ -125,21 +126,66 @@ def _methods(args: argparse.Namespace) -> tuple[str, ...]:
     return METHODS if args.method in (None, "both") else (args.method,)
 
 
+# The file contract of each command (data/README.md, "The file contract"), in its --help.
+_SIGNALS = (
+    "Ctrl-C exits 130 and SIGTERM 143, leaving no partial output (temporary files are removed); after "
+    "SIGKILL a hidden .NAME.PID.RANDOM.tmp may stay behind, never read as a result and deleted by the "
+    "next write in its folder."
+)
+_EXIT = "exit status: 0 done; 1 the machine failed (a write: disk full, permission); 2 bad input; 70 internal error."
+CONTRACT = {
+    "simulate": (
+        "files: writes the --out .npz atomically (files.atomic_write): it appears whole when the command "
+        "succeeds; a failure or a signal leaves the old file (or none) as it was. " + _SIGNALS
+    ),
+    "reproduce": (
+        "files: writes DIR/actions.json, figure1.png, figure2.png, summary.md as one set (files.write_set): "
+        "every file is written to a temporary name first, then renamed into place, with DIR/MANIFEST.json "
+        "(each file's sha256) written last. With --method both: one such set in DIR/paper/ and in "
+        "DIR/all-centroids/, and DIR/summary.md with a MANIFEST.json naming both. A set is whole when its "
+        "manifest matches (files.is_complete); an older complete set survives a failure or a signal, and "
+        "only files a manifest names are replaced. " + _SIGNALS
+    ),
+    "summary": "files: reads --data, writes nothing.",
+    "plan": (
+        "files: writes DIR/plan.json, models.json, plan.png as one set with DIR/MANIFEST.json last "
+        "(files.write_set): whole or not at all; an older complete set survives a failure or a signal. " + _SIGNALS
+    ),
+    "course": (
+        "files: writes the notebooks (and, for the teacher's edition, TEACHERS_GUIDE.md) into DIR as one set "
+        "with DIR/.discrete-actions-course.json last; every target is checked before anything is written; "
+        "--force replaces only files that manifest lists, never yours. " + _SIGNALS
+    ),
+    "doctor": (
+        "files: writes nothing, except with --lab-settings JupyterLab's overrides.json in this environment "
+        "(atomically, every other setting kept). exit status: 0 all good; 1 a problem found; 2 bad input."
+    ),
+}
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = Parser(
         prog="python -m discrete_actions",
         description="Learn a robot's discrete actions from its experience (King & Oates 2001).",
+        epilog="Each command's --help says what it writes and what a failure or a signal leaves (data/README.md, "
+        "'The file contract'). Bad input is one line on stderr, exit 2.",
     )
     sub = parser.add_subparsers(dest="command", required=True)
 
-    sim = sub.add_parser("simulate", help="record an experience set with the simulated Pioneer-1")
-    sim.add_argument("--seed", type=_nonneg_int, default=0, help="random seed (default 0)")
-    sim.add_argument("--wheels", type=_nonneg_int, default=96, help="wheels(r, l) runs (default 96)")
-    sim.add_argument("--null", type=_nonneg_int, default=12, help="null runs (default 12)")
-    sim.add_argument("--open-space", type=_nonneg_int, default=12, help="open-space runs (default 12)")
+    def command(name: str, help: str) -> argparse.ArgumentParser:
+        epilog = CONTRACT[name] + ("" if name == "doctor" else f"\n\n{_EXIT}")
+        return sub.add_parser(name, help=help, epilog=epilog)
+
+    from .experiences import MAX_RUNS
+
+    sim = command("simulate", "record an experience set with the simulated Pioneer-1")
+    sim.add_argument("--seed", default="0", help="random seed, in [0, 2**63 - 1] (default 0)")
+    sim.add_argument("--wheels", default="96", help=f"wheels(r, l) runs (default 96; at most {MAX_RUNS} runs in all)")
+    sim.add_argument("--null", default="12", help="null runs (default 12)")
+    sim.add_argument("--open-space", default="12", help="open-space runs (default 12)")
     sim.add_argument("--out", required=True, help="output .npz file (written atomically)")
 
-    rep = sub.add_parser("reproduce", help="learn the discrete actions and write the paper's figures")
+    rep = command("reproduce", "learn the discrete actions and write the paper's figures")
     _data_argument(rep)
     _config_arguments(rep)
     rep.add_argument("--method", choices=("paper", "all-centroids", "both"), default=None,
@@ -148,23 +194,23 @@ def build_parser() -> argparse.ArgumentParser:
                           "not with --test or --screen, which run one configuration)")  # fmt: skip
     rep.add_argument("--out", required=True, help="output directory")
 
-    summ = sub.add_parser("summary", help="describe a recorded experience set")
+    summ = command("summary", "describe a recorded experience set")
     _data_argument(summ)
 
-    pl = sub.add_parser("plan", help="plan with the learned actions in the simulator, against baselines")
+    pl = command("plan", "plan with the learned actions in the simulator, against baselines")
     _data_argument(pl)
-    pl.add_argument("--trials", type=int, default=50, help="start and goal pairs (default 50)")
-    pl.add_argument("--seed", type=_nonneg_int, default=0, help="seed of the starts and goals (default 0)")
-    pl.add_argument("--time-limit", type=float, default=None,
-                    help="robot seconds per trial (default: planning.TIME_LIMIT)")  # fmt: skip
+    pl.add_argument("--trials", default="50", help=f"start and goal pairs, in [1, {MAX_TRIALS}] (default 50)")
+    pl.add_argument("--seed", default="0", help="seed of the starts and goals (default 0)")
+    pl.add_argument("--time-limit", default=None,
+                    help="robot seconds per trial, in [1, 3600] (default: planning.TIME_LIMIT)")  # fmt: skip
     pl.add_argument("--out", required=True, help="output directory: plan.json, models.json, plan.png")
 
-    course = sub.add_parser("course", help="copy the notebooks to a folder, for a class")
+    course = command("course", "copy the notebooks to a folder, for a class")
     course.add_argument("dir", metavar="DIR", help="folder to write the notebooks to (created if needed)")
     course.add_argument("--student", action="store_true", help="leave out the solution cells")
     course.add_argument("--force", action="store_true", help="overwrite notebooks already in DIR")
 
-    doc = sub.add_parser("doctor", help="check the installation: versions, widgets, numba cache, data")
+    doc = command("doctor", "check the installation: versions, widgets, numba cache, data")
     doc.add_argument("--lab-settings", action="store_true",
                      help="first set JupyterLab's windowing mode to 'defer' in this environment")  # fmt: skip
 
@@ -174,28 +220,44 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+MAX_TRIALS = 10_000  # plan --trials
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     from .files import exit_on_sigterm
 
     exit_on_sigterm()  # SIGTERM cleans up like Ctrl-C: exit 143, no partial file (data/README.md)
     args = build_parser().parse_args(argv)
-    try:
-        if args.command == "simulate":
-            return _simulate(args)
-        if args.command == "reproduce":
-            return _reproduce(args)
-        if args.command == "summary":
-            return _summary(args)
-        if args.command == "plan":
-            return _plan(args)
-        if args.command == "course":
-            return _course(args)
-        if args.command == "doctor":
-            return _doctor(args.lab_settings)
-        if args.command == "sweep":
-            from . import sweep
+    return run_command(lambda: _dispatch(args))
 
-            return sweep.main(args)
+
+def _dispatch(args: argparse.Namespace) -> int:
+    if args.command == "simulate":
+        return _simulate(args)
+    if args.command == "reproduce":
+        return _reproduce(args)
+    if args.command == "summary":
+        return _summary(args)
+    if args.command == "plan":
+        return _plan(args)
+    if args.command == "course":
+        return _course(args)
+    if args.command == "doctor":
+        return _doctor(args.lab_settings)
+    if args.command == "sweep":
+        from . import sweep
+
+        return sweep.main(args)
+    raise AssertionError(args.command)  # pragma: no cover -- argparse rejects the rest
+
+
+def run_command(work: Callable[[], int]) -> int:
+    """Run one command and turn what it raises into one line on stderr and its exit code
+    (module docstring). Every command line of the package (``study`` too) goes through here."""
+    from .files import describe_os_error, signal_exit
+
+    try:
+        return work()
     except DiscreteActionsError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
@@ -206,18 +268,41 @@ def main(argv: Sequence[str] | None = None) -> int:
         if e.code == 143:
             print("terminated", file=sys.stderr)
         raise
-    raise AssertionError(args.command)  # pragma: no cover -- argparse rejects the rest
+    except OSError as e:  # the machine, not the input: every path was checked before the work
+        print(f"error: {describe_os_error(e)}", file=sys.stderr)
+        return 1
+    except MemoryError:
+        print("error: out of memory (see README, 'Limits', for what each size needs)", file=sys.stderr)
+        return 1
+    except Exception as e:
+        code = signal_exit(e)  # numba wraps a Ctrl-C in a SystemError
+        if code is not None:
+            print("interrupted" if code == 130 else "terminated", file=sys.stderr)
+            return code
+        if os.environ.get(TRACEBACK_ENV) == "1":
+            raise
+        print(f"internal error: {type(e).__name__}: {_first_line(e)}; this is a bug: {REPORT} "
+              f"(set {TRACEBACK_ENV}=1 to see the traceback)", file=sys.stderr)  # fmt: skip
+        return 70
+
+
+def _first_line(e: BaseException) -> str:
+    text = str(e).strip().splitlines()
+    return (text[0] if text else "")[:300]
 
 
 def _simulate(args: argparse.Namespace) -> int:
-    from .checks import check_int
-    from .experiences import MAX_SEED, check_out_path, collect, save
+    from .experiences import DURATION_RANGE, PARAM_RANGE, check_out_path, check_plan, collect, save
     from .report import describe
 
+    names = {"seed": "--seed", "n_wheels": "--wheels", "n_null": "--null", "n_open_space": "--open-space"}
+    counts = [parse_int(names[k], getattr(args, a)) for k, a in
+              (("n_wheels", "wheels"), ("n_null", "null"), ("n_open_space", "open_space"))]  # fmt: skip
+    seed = parse_int("--seed", args.seed, 0)
+    check_plan(seed, *counts, PARAM_RANGE, DURATION_RANGE, names)  # the ranges, with the flags' names
     out = check_out_path(args.out, "--out")  # before the simulation, not after it
-    check_int("--seed", args.seed, 0, MAX_SEED)  # the file stores it as int64
     t0 = time.perf_counter()
-    es = collect(seed=args.seed, n_wheels=args.wheels, n_null=args.null, n_open_space=args.open_space)
+    es = collect(seed=seed, n_wheels=counts[0], n_null=counts[1], n_open_space=counts[2])
     save(es, out)
     print(describe(es))
     print(f"wrote {out} in {time.perf_counter() - t0:.1f} s")
@@ -244,21 +329,24 @@ def _plan(args: argparse.Namespace) -> int:
     matplotlib.use("Agg")
 
     from . import planning
-    from .checks import check_float, check_int
+    from .checks import MAX_SEED
+    from .config import Config
     from .files import check_out_dir
     from .pipeline import Pipeline
 
-    trials = check_int("--trials", args.trials, 1, 10_000)
+    trials = parse_int("--trials", args.trials, 1, MAX_TRIALS)
+    seed = parse_int("--seed", args.seed, 0, MAX_SEED)
     limit = planning.TIME_LIMIT
     if args.time_limit is not None:
-        limit = check_float("--time-limit", args.time_limit, 1.0, 3600.0)
+        limit = parse_float("--time-limit", args.time_limit, 1.0, 3600.0)
     out = check_out_dir(args.out, "--out")  # before the trials, not after them
     t0 = time.perf_counter()
     pipe = Pipeline(_data(args.data))
+    pipe.check(Config())  # the data fit the method's defaults, before the trials
     learned = planning.learned_models(pipe)
-    tasks = planning.tasks(trials, args.seed)
+    tasks = planning.tasks(trials, seed)
     results = planning.evaluate(planning.action_sets(learned), tasks, time_limit=limit)
-    planning.write(out, learned, tasks, results, seed=args.seed, time_limit=limit, data=args.data or "shipped")
+    planning.write(out, learned, tasks, results, seed=seed, time_limit=limit, data=args.data or "shipped")
     print("learned action models:")
     for m in learned:
         print(f"  {m}")
@@ -308,14 +396,17 @@ def _reproduce(args: argparse.Namespace) -> int:
     es = _data(args.data)
     pipe = Pipeline(es)
     data = args.data or "shipped"
+    # --test/--screen alone keep their values; a named method brings its own.
+    configs = {m: cfg if args.method is None and len(methods) == 1 else cfg.replace(method=m) for m in methods}
+    for c in configs.values():
+        pipe.check(c, FLAGS)  # what needs the data (--L, --M, --k against it), before the clustering
     if len(methods) == 1:
-        # --test/--screen alone keep their values; a named method brings its own.
-        result = pipe.run(cfg if args.method is None else cfg.replace(method=methods[0]))
+        result = pipe.run(configs[methods[0]])
         report.write(result, es, out, data=data)
         print(report.summary_markdown(result, es))
         wrote = f"{out}/actions.json, figure1.png, figure2.png, summary.md"
     else:
-        results = {m: pipe.run(cfg.replace(method=m)) for m in methods}
+        results = {m: pipe.run(c) for m, c in configs.items()}
         report.write_both(results, es, out, data=data)
         print(report.both_markdown(results, es))
         wrote = (

@@ -237,6 +237,18 @@ def _why(e: OSError) -> str:
     return e.strerror or type(e).__name__
 
 
+def describe_os_error(e: OSError) -> str:
+    """An OSError as one line: what failed, on which path, and why (the command line's
+    message for a write that fails after the checks, e.g. a full disk)."""
+    where = " and ".join(repr(_short(str(f))) for f in (e.filename, e.filename2) if f is not None)
+    why = _why(e)
+    if e.errno == errno.ENOSPC:
+        why = "no space left on the device"
+    elif e.errno == errno.EDQUOT:
+        why = "disk quota exceeded"
+    return f"cannot write {where}: {why}" if where else f"{why} ({type(e).__name__})"
+
+
 def _probe(folder: Path, flag: str, value: str, name: str = "probe") -> None:
     """Write and delete a temporary file in ``folder``: the one sure test that it is writable
     (root may write in a read-only folder, nobody in /proc)."""

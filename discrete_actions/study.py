@@ -111,7 +111,9 @@ class Design:
             if not set(stab) <= set(self.seeds):
                 raise DiscreteActionsError(f"--stability-seeds must be some of --seeds {self.seeds}, got {stab}")
             object.__setattr__(self, "stability_seeds", stab)
-        check_int("--shuffles", self.shuffles, 1, 100_000)
+        from .sweep import MAX_SHUFFLES
+
+        check_int("--shuffles", self.shuffles, 1, MAX_SHUFFLES)
         for name in ("ks", "Ls", "grids", "cluster_seeds", "ari_ks", "bands"):
             object.__setattr__(self, name, tuple(int(v) for v in getattr(self, name)))
         for name, default in (("ks", 8), ("Ls", 50), ("grids", 6), ("cluster_seeds", 0)):
@@ -186,14 +188,18 @@ def run(design: Design, out: str | os.PathLike, workers: int | None = 2, progres
     wall time); returns the merged results.csv's path. Resumable: finished tasks are kept.
     """
     from . import sweep
+    from .files import check_out_dir
 
-    root = Path(out)
+    root = check_out_dir(out, "--out")
+    sweeps = {name: sweep.Sweep(**settings) for name, settings in design.parts().items()}  # every check first
+    for name, sw in sweeps.items():
+        sweep.prepare(root / name, sw, write=False)  # a part's folder holding another sweep: before any write
     root.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
     first: dict[str, Path] = {}
     for name, settings in design.parts().items():
         part = root / name
-        sw = sweep.Sweep(**settings)
+        sw = sweeps[name]
         sweep.prepare(part, sw)
         if settings["data"] in first:
             _share_data(first[settings["data"]], part)
@@ -216,9 +222,10 @@ def run(design: Design, out: str | os.PathLike, workers: int | None = 2, progres
 
 def _read_meta(path: Path) -> dict | None:
     try:
-        return json.loads(path.read_text())
-    except (OSError, json.JSONDecodeError):
+        doc = json.loads(path.read_text())
+    except (OSError, UnicodeDecodeError, ValueError, RecursionError):
         return None
+    return doc if isinstance(doc, dict) else None
 
 
 def merge(design: Design, root: str | os.PathLike) -> Path:
@@ -281,18 +288,39 @@ def read(path: str | os.PathLike) -> tuple[Row, ...]:
         return None if v == "" else float(v)
 
     out = []
-    with open(path, newline="") as f:
-        for d in csv.DictReader(f):
-            out.append(Row(
-                part=d["part"], data=d["data"], data_seed=int(d["data_seed"]), shuffle=int(d["shuffle"]),
-                L=int(d["L"]), k=int(d["k"]), band=None if d["band"] == "none" else int(d["band"]),
-                engine=d["engine"], method=d["method"], grid=int(d["grid"]), correction=d["correction"],
-                seed=int(d["seed"]), actions=int(d["actions"]), names=int(d["names"]), holm=int(d["holm"]),
-                bh=int(d["bh"]), experience_purity=opt_float(d["experience_purity"]), recall=opt_float(d["recall"]),
-                cells=tuple(json.loads(d["cells"])) if d["cells"] else None,
-            ))  # fmt: skip
+    where = f"--results {str(path)!r}"
+    p = Path(path)
+    if str(path) == "":
+        raise DiscreteActionsError("--results must be a path, got an empty string")
+    if not p.exists():
+        raise DiscreteActionsError(f"{where} does not exist")
+    if not p.is_file():
+        raise DiscreteActionsError(f"{where} is not a file (a study's merged results.csv)")
+    try:
+        with open(p, newline="", encoding="utf-8") as f:
+            for line, d in enumerate(csv.DictReader(f), start=2):
+                try:
+                    out.append(Row(
+                        part=d["part"], data=d["data"], data_seed=int(d["data_seed"]), shuffle=int(d["shuffle"]),
+                        L=int(d["L"]), k=int(d["k"]), band=None if d["band"] == "none" else int(d["band"]),
+                        engine=d["engine"], method=d["method"], grid=int(d["grid"]), correction=d["correction"],
+                        seed=int(d["seed"]), actions=int(d["actions"]), names=int(d["names"]), holm=int(d["holm"]),
+                        bh=int(d["bh"]), experience_purity=opt_float(d["experience_purity"]),
+                        recall=opt_float(d["recall"]),
+                        cells=tuple(json.loads(d["cells"])) if d["cells"] else None,
+                    ))  # fmt: skip
+                except KeyError as e:
+                    raise DiscreteActionsError(f"{where} is not a study's results.csv (no column {e})") from None
+                except (TypeError, ValueError, RecursionError) as e:
+                    raise DiscreteActionsError(
+                        f"{where} is not a study's results.csv (line {line}: {str(e)[:80]})"
+                    ) from None
+    except PermissionError:
+        raise DiscreteActionsError(f"{where} cannot be read: permission denied") from None
+    except (UnicodeDecodeError, csv.Error) as e:
+        raise DiscreteActionsError(f"{where} is not a study's results.csv ({str(e)[:80]})") from None
     if not out:
-        raise DiscreteActionsError(f"{path}: no rows")
+        raise DiscreteActionsError(f"{where}: no rows")
     return tuple(out)
 
 
@@ -656,16 +684,18 @@ def write_report(results: str | os.PathLike, out: str | os.PathLike, img_dir: st
 
 def main(argv: Sequence[str] | None = None) -> int:
     """``python -m discrete_actions.study run|report`` (module docstring)."""
-    ap = argparse.ArgumentParser(prog="python -m discrete_actions.study", description=__doc__.splitlines()[0])
+    from .cli import Parser, run_command
+
+    ap = Parser(prog="python -m discrete_actions.study", description=__doc__.splitlines()[0])
     sub = ap.add_subparsers(dest="cmd", required=True)
     r = sub.add_parser("run", help="run the study's sweeps into DIR and merge DIR/results.csv")
     r.add_argument("--seeds", default="0-19")
     r.add_argument("--control-seeds", default="0-9")
     r.add_argument("--stability-seeds", default=None, help="data seeds of the clustering-seed parts (default: --seeds)")
-    r.add_argument("--shuffles", type=int, default=20)
-    r.add_argument("--randomizations", type=int, default=5000)
-    r.add_argument("--out", required=True)
-    r.add_argument("--workers", type=int, default=2)
+    r.add_argument("--shuffles", default="20", help="parameter shuffles per data set (default 20)")
+    r.add_argument("--randomizations", default="5000", help="randomizations R (default 5000)")
+    r.add_argument("--out", required=True, help="DIR: the study's folder (resumable)")
+    r.add_argument("--workers", default="2", help="worker processes (default 2)")
     r.add_argument("--cheap", action="store_true", help="CI settings: small sets, M = 200, R = 200, k in {4, 5, 6}")
     r.add_argument("--no-progress", action="store_true")
     p = sub.add_parser("report", help="write docs/study.md (and the plots) from a merged results.csv")
@@ -673,20 +703,30 @@ def main(argv: Sequence[str] | None = None) -> int:
     p.add_argument("--out", default="docs/study.md")
     p.add_argument("--img", default="docs/img")
     args = ap.parse_args(argv)
-    try:
-        if args.cmd == "run":
-            extra = CHEAP if args.cheap else {}
-            design = Design(seeds=args.seeds, control_seeds=args.control_seeds, stability_seeds=args.stability_seeds,
-                            shuffles=args.shuffles,
-                            randomizations=args.randomizations, **extra)  # fmt: skip
-            command = "python -m discrete_actions.study " + " ".join(sys.argv[1:] if argv is None else argv)
-            path = run(design, args.out, args.workers, not args.no_progress, command)
-            print(f"study: wrote {path}")
-        else:
-            print(f"study: wrote {write_report(args.results, args.out, args.img)}")
-    except DiscreteActionsError as e:
-        print(f"error: {e}", file=sys.stderr)
-        return 2
+    return run_command(lambda: _main(args, argv))
+
+
+def _main(args: argparse.Namespace, argv: Sequence[str] | None) -> int:
+    from .checks import parse_int
+    from .config import INT_LIMITS
+    from .files import check_out_dir, check_out_file
+    from .sweep import MAX_SHUFFLES
+
+    if args.cmd == "run":
+        extra = CHEAP if args.cheap else {}
+        workers = parse_int("--workers", args.workers, 1, 4096)
+        design = Design(seeds=args.seeds, control_seeds=args.control_seeds, stability_seeds=args.stability_seeds,
+                        shuffles=parse_int("--shuffles", args.shuffles, 1, MAX_SHUFFLES),
+                        randomizations=parse_int("--randomizations", args.randomizations,
+                                                 *INT_LIMITS["randomizations"]), **extra)  # fmt: skip
+        command = "python -m discrete_actions.study " + " ".join(sys.argv[1:] if argv is None else argv)
+        path = run(design, args.out, workers, not args.no_progress, command)
+        print(f"study: wrote {path}")
+    else:
+        check_out_file(args.out, "--out")  # before reading and plotting
+        if args.img is not None:
+            check_out_dir(args.img, "--img")
+        print(f"study: wrote {write_report(args.results, args.out, args.img)}")
     return 0
 
 

@@ -596,20 +596,27 @@ class Layout:
         return tuple(self.root / n for n in ("results.csv", "timings.csv", "failures.csv", "summary.md"))
 
 
-def prepare(out: str | os.PathLike, sweep: Sweep, force: bool = False) -> Layout:
-    """Make DIR ready for ``sweep``: new, the same sweep (a resume), or (``force``) cleared."""
-    lay = Layout(Path(out))
-    if lay.root.exists() and not lay.root.is_dir():
-        raise DiscreteActionsError(f"--out {str(lay.root)!r} exists and is not a directory")
+def prepare(out: str | os.PathLike, sweep: Sweep, force: bool = False, write: bool = True) -> Layout:
+    """Make DIR ready for ``sweep``: new, the same sweep (a resume), or (``force``) cleared.
+
+    ``write=False`` only checks (the path, the sweep already there) and changes nothing: the
+    client checks DIR, then connects to its backend, and only then writes (so a scheduler that
+    cannot be reached leaves no empty sweep behind)."""
+    from .files import check_out_dir
+
+    lay = Layout(check_out_dir(out, "--out"))
     record: dict = {"schema": SCHEMA, "settings": sweep.settings()}  # sweep.json's JSON
     if lay.settings.exists():
         try:
             old = json.loads(lay.settings.read_text())
-        except (OSError, json.JSONDecodeError) as e:
-            raise DiscreteActionsError(f"--out {str(lay.root)!r}: sweep.json is unreadable ({e})") from None
+        except (OSError, UnicodeDecodeError, ValueError, RecursionError) as e:
+            raise DiscreteActionsError(f"--out {str(lay.root)!r}: sweep.json is unreadable ({_one_line(e)})") from None
         if old == record:
-            _make_dirs(lay)  # a resume
+            if write:
+                _make_dirs(lay)  # a resume
             return lay
+        if not isinstance(old, dict) or not isinstance(old.get("settings", {}), dict):
+            old = {"settings": {}}
         changed = sorted(k for k in set(old.get("settings", {})) | set(record["settings"])
                          if old.get("settings", {}).get(k) != record["settings"].get(k))  # fmt: skip
         if not force:
@@ -617,8 +624,9 @@ def prepare(out: str | os.PathLike, sweep: Sweep, force: bool = False) -> Layout
                 f"--out {str(lay.root)!r} holds a different sweep (differs in: {', '.join(changed) or 'schema'}); "
                 "use the same settings to resume it, another DIR, or --force to delete it and start afresh"
             )
-        _clear(lay, keep_data=old.get("settings", {}).get("durations") is not None
-               and all(old["settings"].get(k) == v for k, v in sweep.data_settings().items()))  # fmt: skip
+        if write:
+            _clear(lay, keep_data=old.get("settings", {}).get("durations") is not None
+                   and all(old["settings"].get(k) == v for k, v in sweep.data_settings().items()))  # fmt: skip
     elif (lay.root / "MANIFEST.json").exists():  # another command's result set: never mixed, not even with --force
         raise DiscreteActionsError(
             f"--out {str(lay.root)!r} holds the results of another command (MANIFEST.json); choose another DIR"
@@ -627,8 +635,9 @@ def prepare(out: str | os.PathLike, sweep: Sweep, force: bool = False) -> Layout
         raise DiscreteActionsError(
             f"--out {str(lay.root)!r} is not empty and holds no sweep.json; choose another DIR or use --force"
         )
-    _make_dirs(lay)
-    write_text(lay.settings, json.dumps(record, indent=1) + "\n")
+    if write:
+        _make_dirs(lay)
+        write_text(lay.settings, json.dumps(record, indent=1) + "\n")
     return lay
 
 
@@ -660,7 +669,7 @@ def _clear(lay: Layout, keep_data: bool) -> None:
 def _read_json(path: Path) -> dict | None:
     try:
         return json.loads(path.read_text())
-    except (OSError, json.JSONDecodeError):
+    except (OSError, UnicodeDecodeError, ValueError, RecursionError):
         return None  # a file we did not write whole cannot exist (atomic writes); treat as missing
 
 
@@ -917,24 +926,30 @@ def execute(sweep: Sweep, out: str | os.PathLike, backend: Backend = Backend(), 
     BackendError if the backend breaks down (a killed worker, a lost cluster); the
     finished tasks are kept either way and the same call resumes.
     """
-    lay = prepare(out, sweep, force)
+    lay = prepare(out, sweep, force, write=False)  # checks only: nothing is written before the backend is up
     fail_id, sleep = _hooks()
-    run_no = _next_run(lay)
     tasks = sweep.tasks()
-    todo = [t for t in tasks if _read_json(lay.task_file(t)) is None]
-    seeds = sorted({t.data_seed for t in todo if not lay.data_file(t.data_seed).exists()})
     failures: list[dict] = []
     ran = 0
     interrupted = False
+    prepared = False
     try:
-        if todo:
+        same = _read_json(lay.settings) == {"schema": SCHEMA, "settings": sweep.settings()}
+        if not same or any(_read_json(lay.task_file(t)) is None for t in tasks):
             with _Session(backend):
+                lay = prepare(out, sweep, force)
+                prepared = True
+                run_no = _next_run(lay)
+                todo = [t for t in tasks if _read_json(lay.task_file(t)) is None]
+                seeds = sorted({t.data_seed for t in todo if not lay.data_file(t.data_seed).exists()})
                 bad_seeds = _simulate_missing(sweep, lay, seeds, run_no, failures, progress)
                 runnable = [t for t in todo if t.data_seed not in bad_seeds]
                 for t in todo:
                     if t.data_seed in bad_seeds:
                         failures.append(_failure(run_no, "task", t.id, t.data_seed, bad_seeds[t.data_seed], ""))
                 ran = _run_tasks(sweep, lay, runnable, run_no, failures, fail_id, sleep, progress)
+        else:
+            prepared = True  # everything is done: merge again
     except KeyboardInterrupt:
         interrupted = True
         raise
@@ -942,12 +957,21 @@ def execute(sweep: Sweep, out: str | os.PathLike, backend: Backend = Backend(), 
         raise
     except (Exception, asyncio.CancelledError) as e:  # a worker killed, a cluster lost (the jobs' own errors
         # never get here: run_task returns them); asyncio's CancelledError is a BaseException
+        from .files import signal_exit
+
+        code = signal_exit(e)  # a signal inside compiled code (numba wraps it in a SystemError)
+        if code == 130:
+            interrupted = True
+            raise KeyboardInterrupt from e
+        if code is not None:
+            raise SystemExit(code) from e
         raise BackendError(
             f"the {backend.name} backend failed ({_one_line(e)}); the finished tasks are kept in {lay.root}: "
             "run the same command again to compute the rest"
         ) from None
     finally:
-        results = merge(sweep, lay, failures, ran, interrupted)
+        results = merge(sweep, lay, failures, ran, interrupted) if prepared else None
+    assert results is not None  # prepared, or an exception is on its way out
     return results
 
 
