@@ -84,10 +84,11 @@ def check_fields(values: Mapping[str, object], names: Mapping[str, str] | None =
     top = MAX_L if L is None else int(L)  # type: ignore[call-overload]  # an int: checked above
     band = values.get("band")
     if band is not None:
-        check_int(n("band"), band, 0, None)
-        if band > top - 1:  # type: ignore[operator]  # an int: checked above
+        try:
+            check_int(n("band"), band, 0, top - 1)
+        except DiscreteActionsError as e:  # say where the top comes from
             where = "" if L is None else f" (below {n('L')} {L})"
-            raise DiscreteActionsError(f"{n('band')} must be in [0, {top - 1}]{where}, got {band}")
+            raise DiscreteActionsError(str(e).replace(f"[0, {top - 1}]", f"[0, {top - 1}]{where}", 1)) from None
     if values.get("stride") is not None:
         check_int(n("stride"), values["stride"], 1, top)
     if "engine" in values:

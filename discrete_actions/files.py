@@ -10,7 +10,9 @@ The file contract (data/README.md, "The file contract"):
   folder) deletes it once its writer is gone. Readers ignore such names (``is_leftover``).
 - ``write_set`` writes several files as one set: all of them are written to temporary names
   first, then, under a lock, the old manifest is removed, the files are renamed into place and
-  a manifest naming the set and each file's sha256 is written last. ``is_complete`` and
+  a manifest naming the set and each file's sha256 is written last. A manifest may name
+  ``parts``: sets in subfolders (by their set id) that belong with it, so that a set of sets
+  (``reproduce --method both``) is complete only when every part is the one it names. ``is_complete`` and
   ``read_set`` treat a folder whose files do not match its manifest as incomplete. Two writers
   at once: the last complete set wins, never a mix; a run that fails before the renames
   leaves the older set whole.
@@ -416,6 +418,15 @@ def read_set(folder: str | os.PathLike, manifest_name: str = "MANIFEST.json") ->
         if not ok:
             raise DiscreteActionsError(
                 f"{str(folder)!r} holds an incomplete set: {name} is missing or does not match {manifest_name}"
+            )
+    parts = doc.get("parts", {})  # sets in subfolders that belong with this one (reproduce --method both)
+    if not isinstance(parts, dict):
+        raise DiscreteActionsError(f"{str(folder)!r}: {manifest_name} has malformed parts")
+    for name, set_id in parts.items():
+        part = read_manifest(folder / name, manifest_name) if is_plain(name, manifest_name) else None
+        if part is None or part["set"] != set_id or not is_complete(folder / name, manifest_name):
+            raise DiscreteActionsError(
+                f"{str(folder)!r} holds an incomplete set: its part {name}/ is not the complete set it names"
             )
     return doc
 

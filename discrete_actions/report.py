@@ -16,7 +16,7 @@ import numpy as np
 from .checks import DiscreteActionsError
 from .config import METHOD_TEXT, METHODS, TESTS, Config, alphabet_label
 from .experiences import ExperienceSet
-from .files import atomic_write, write_set
+from .files import atomic_write, read_manifest, write_set
 from .pipeline import Result
 
 
@@ -317,8 +317,12 @@ def write_both(results: dict[str, Result], es: ExperienceSet, out: Path, data: s
     ``out``/summary.md with the paper's method first (``both_markdown``)."""
     text = both_markdown(results, es)  # checks results before anything is written
     paths = []
+    parts = {}
     for name in METHODS:
         paths += write(results[name], es, out / name, data)
-    info = {"command": "reproduce", "method": "both", "data": data}
+        parts[name] = read_manifest(out / name)["set"]  # type: ignore[index]  # just written
+    # The top manifest, written last, names each method's set: a run stopped between the parts
+    # leaves DIR incomplete (files.read_set), never a complete-looking mix of two runs.
+    info = {"command": "reproduce", "method": "both", "data": data, "parts": parts}
     paths += write_set(out, {"summary.md": text.encode()}, info=info)
     return paths

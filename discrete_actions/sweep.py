@@ -1194,8 +1194,13 @@ def _columns_help() -> str:
         f"results.csv columns (one row per task x grid x alpha x correction x method x shuffle):\n{rows}\n\n"
         f"timings.csv columns:\n{tims}\n  {', '.join(STAGES)}: seconds per pipeline stage\n\n"
         f"failures.csv columns: {', '.join(FAILURE_COLUMNS)}\n\n"
-        "exit status: 0 all tasks done; 1 some tasks failed (counted) or the backend broke down "
-        "(rerun to resume); 2 bad input; 130 interrupted (rerun to resume)."
+        "file contract: every file in DIR is written atomically (files.atomic_write): whole or absent, never "
+        "half-written. DIR and the backend are checked before anything is written (an unreachable --scheduler "
+        "leaves nothing). A failure, Ctrl-C (exit 130) or SIGTERM (143) keeps the finished tasks' files and "
+        "removes every temporary file; the same command resumes. After SIGKILL a hidden .NAME.PID.RANDOM.tmp "
+        "may stay behind, never read and deleted by the next write in its folder.\n\n"
+        "exit status: 0 all tasks done; 1 some tasks failed (counted), the backend broke down or a write "
+        "failed (rerun to resume); 2 bad input; 70 internal error; 130 interrupted, 143 terminated (rerun to resume)."
     )
 
 

@@ -35,7 +35,7 @@ import numpy as np
 from . import dtw, figures, plots, report, settings, simulation
 from . import lsequences as lseq
 from .actions import CORRECTIONS
-from .checks import DiscreteActionsError
+from .checks import DiscreteActionsError, check_float
 from .config import band_label
 from .experiences import ExperienceSet
 from .outcomes import TESTS
@@ -335,13 +335,18 @@ def experience_panel(es: ExperienceSet) -> Panel:
 
 def dtw_panel(es: ExperienceSet, experience: int, other: int, L: int = 50, start: int = 0) -> Panel:
     """Notebook 03. How DTW aligns a window of ``experience`` with the same window delayed, and
-    how far it stays from a window of ``other`` (a different motion), as the band changes."""
+    how far it stays from a window of ``other`` (a different motion), as the band changes.
+    The delay slider goes up to 25 samples, or L - 1 for a shorter window."""
+    if not isinstance(es, ExperienceSet):
+        raise DiscreteActionsError(f"es must be an ExperienceSet, got {type(es).__name__}")
+    L = lseq.check_L(es, L)
     scaler = lseq.fit_scaler(es, L)
     x = lseq.window(es, scaler, experience, start)
     z = lseq.window(es, scaler, other, start)
+    max_delay = min(25, L - 1)  # a delay of L or more would leave nothing of the window
     controls = {
         "band": widgets.Dropdown(options=BANDS, value=None, description="DTW band", style=WIDE),
-        "delay": int_slider("delay (samples)", 10, 0, 25),
+        "delay": int_slider("delay (samples)", min(10, max_delay), 0, max_delay),
     }
 
     def draw(v: dict) -> str:
@@ -455,7 +460,11 @@ def plan_panel(action_sets: dict, task, time_limit: float | None = None) -> Pane
     time (``planning.TIME_LIMIT`` by default)."""
     from . import planning
 
-    time_limit = planning.TIME_LIMIT if time_limit is None else time_limit
+    time_limit = planning.TIME_LIMIT if time_limit is None else check_float("time_limit", time_limit, 1.0, 3600.0)
+    if not isinstance(action_sets, dict):
+        raise DiscreteActionsError(f"action_sets must be a dict of action set name -> models, got {action_sets!r}")
+    if not isinstance(task, planning.Task):
+        raise DiscreteActionsError(f"task must be a planning.Task, got {type(task).__name__}")
     reach = planning.goal_range()  # in the default pen, as every task's
     # Goal centres the robot can reach, on the sliders' 0.1 m steps.
     lo, hi = math.ceil(reach[0] * 10) / 10, math.floor(reach[1] * 10) / 10

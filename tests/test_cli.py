@@ -110,8 +110,10 @@ def test_reproduce_writes_everything_and_is_deterministic(planted_file, tmp_path
         (["--grid", "0"], "grid"),
         (["--alpha", "1.5"], "alpha"),
         (["--correction", "bonf"], "correction"),
-        (["--L", "100000"], "L must be at most"),
-        (["--k", "301"], "k must be at most"),
+        (["--L", "100000"], "--L must be in [2, 2000], got 100000"),
+        (["--L", "601"], "--L must be at most 600 (the shortest experience), got 601"),
+        (["--k", "101"], "--k must be in [1, 100], got 101"),
+        (["--M", "300", "--k", "4", "--M", "3"], "--k must be at most --M = 3"),
         (["--band", "wide"], "--band"),
     ],
 )

@@ -35,7 +35,7 @@ BAD_VALUES = [
     ("L", False, "L must be in [2, 2000], got False (a boolean)"),
     ("band", "none", "band must be in [0, 29] (below L 30) or null, got 'none' (a string)"),
     ("engine", 3, "engine must be one of 'numba', 'tslearn', 'features', got 3 (an integer)"),
-    ("seed", -1, "seed must be in [0, inf), got -1"),
+    ("seed", -1, "seed must be in [0, 9223372036854775807], got -1"),
 ]
 
 
@@ -50,12 +50,12 @@ def test_a_bad_value_names_the_key_the_value_and_the_range(tmp_path, key, value,
     assert cfg == Config() and fragment in why
 
 
-def test_bytes_and_decimal_are_refused_when_saved():
-    """JSON cannot hold them, but a Config can (config.py accepts a str, bytes or Decimal alpha
-    today): settings.save refuses to write what load would refuse."""
-    for value, kind in (("0.01", "a string"), (b"0.01", "a bytes"), (Decimal("0.01"), "a Decimal")):
-        with pytest.raises(DiscreteActionsError, match=rf"cfg: alpha must be in \(0, 1\), got .* \({kind}\)"):
-            settings.save(Config(alpha=value), "/nonexistent/s.json")
+def test_config_refuses_a_string_bytes_a_decimal_or_a_bool_for_a_number():
+    """Config itself refuses them (it took and stored them before issue 16's second part), so
+    settings.save never meets one."""
+    for value, kind in (("0.01", "a str"), (b"0.01", "a bytes"), (Decimal("0.01"), "a Decimal"), (True, "a bool")):
+        with pytest.raises(DiscreteActionsError, match=rf"^alpha must be a number in \(0, 1\), got .* \({kind}\)$"):
+            Config(alpha=value)
 
 
 BAD_FILES = {
@@ -71,7 +71,7 @@ BAD_FILES = {
     "config a list": ('{"schema": "discrete-actions/settings/1", "config": [1]}', "config must be an object"),
     "unknown key": ('{"schema": "discrete-actions/settings/1", "config": {}, "x": 1}', "unknown key 'x'"),
     "unknown setting": ('{"schema": "discrete-actions/settings/1", "config": {"colour": 1}}', "unknown settings"),
-    "NaN": ('{"schema": "discrete-actions/settings/1", "config": {"alpha": NaN}}', "alpha must be in (0, 1), got nan"),
+    "NaN": ('{"schema": "discrete-actions/settings/1", "config": {"alpha": NaN}}', "alpha must be a finite number in (0, 1), got nan"),
     "not UTF-8": (b"\xff\xfe{}", "is not a settings file"),
     "huge": (" " * (settings.MAX_BYTES + 1) + "{}", f"one is under {settings.MAX_BYTES}"),
 }  # fmt: skip
