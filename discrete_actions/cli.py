@@ -99,9 +99,16 @@ def _config(args: argparse.Namespace) -> Config:
         text, flag = getattr(args, name), FLAGS[name]
         if kind == "int":
             values[name] = parse_int(flag, text, *INT_LIMITS[name])
-        elif kind == "band":
-            none = text is None or (isinstance(text, str) and text.strip().lower() == "none")
-            values[name] = None if none else parse_int(flag, text, 0, INT_LIMITS["L"][1] - 1)
+        elif kind == "band":  # its range depends on --L: check_fields checks it
+            if text is None or (isinstance(text, str) and text.strip().lower() == "none"):
+                values[name] = None
+            else:
+                try:
+                    values[name] = int(text) if isinstance(text, str) else text
+                except ValueError:
+                    raise DiscreteActionsError(
+                        f"{flag} must be an integer radius in [0, --L - 1] or 'none', got {text!r}"
+                    ) from None
         elif kind == "float":
             values[name] = parse_float(flag, text, 0.0, 1.0, open_lo=True, open_hi=True)  # both are levels
         else:
@@ -292,13 +299,14 @@ def _first_line(e: BaseException) -> str:
 
 
 def _simulate(args: argparse.Namespace) -> int:
-    from .experiences import DURATION_RANGE, PARAM_RANGE, check_out_path, check_plan, collect, save
+    from .checks import MAX_SEED
+    from .experiences import MAX_RUNS, DURATION_RANGE, PARAM_RANGE, check_out_path, check_plan, collect, save
     from .report import describe
 
     names = {"seed": "--seed", "n_wheels": "--wheels", "n_null": "--null", "n_open_space": "--open-space"}
-    counts = [parse_int(names[k], getattr(args, a)) for k, a in
+    counts = [parse_int(names[k], getattr(args, a), 0, MAX_RUNS) for k, a in
               (("n_wheels", "wheels"), ("n_null", "null"), ("n_open_space", "open_space"))]  # fmt: skip
-    seed = parse_int("--seed", args.seed, 0)
+    seed = parse_int("--seed", args.seed, 0, MAX_SEED)
     check_plan(seed, *counts, PARAM_RANGE, DURATION_RANGE, names)  # the ranges, with the flags' names
     out = check_out_path(args.out, "--out")  # before the simulation, not after it
     t0 = time.perf_counter()

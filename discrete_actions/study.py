@@ -298,7 +298,14 @@ def read(path: str | os.PathLike) -> tuple[Row, ...]:
         raise DiscreteActionsError(f"{where} is not a file (a study's merged results.csv)")
     try:
         with open(p, newline="", encoding="utf-8") as f:
-            for line, d in enumerate(csv.DictReader(f), start=2):
+            reader = csv.DictReader(f)
+            needed = ("part", "data", "data_seed", "shuffle", "L", "k", "band", "engine", "method", "grid",
+                      "correction", "seed", "actions", "names", "holm", "bh", "experience_purity", "recall",
+                      "cells")  # fmt: skip
+            absent = [c for c in needed if c not in (reader.fieldnames or ())]
+            if reader.fieldnames is not None and absent:
+                raise DiscreteActionsError(f"{where} is not a study's results.csv (no column {absent[0]!r})")
+            for line, d in enumerate(reader, start=2):
                 try:
                     out.append(Row(
                         part=d["part"], data=d["data"], data_seed=int(d["data_seed"]), shuffle=int(d["shuffle"]),

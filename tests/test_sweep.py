@@ -277,6 +277,7 @@ def test_an_unreachable_scheduler_is_a_clear_error_within_10_s(capsys, tmp_path)
     err = cli_error(capsys, *CLI_CHEAP, "--scheduler", f"tcp://127.0.0.1:{port}", "--out", str(tmp_path / "o"))
     assert time.monotonic() - t0 < 10
     assert "--scheduler" in err and str(port) in err
+    assert not (tmp_path / "o").exists()  # no empty sweep left behind (issue 16)
 
 
 def test_without_dask_the_dask_backend_says_how_to_install_it(capsys, tmp_path, monkeypatch):
