@@ -77,8 +77,10 @@ def fault(stage: str) -> None:
         return
     if action == "pause":
         print(f"fault: paused at {stage}", file=sys.stderr, flush=True)
-        while True:
-            time.sleep(3600)
+        # Until a signal: its handler raises here, or, where ``_signals_deferred`` holds it back
+        # (a set's renames), the pause ends once it is pending and the write goes on.
+        while not _HELD:
+            time.sleep(0.05)
     elif action == "raise":
         raise OSError(f"fault injected at {stage} ({FAULT_ENV})")
     elif action == "kill":
@@ -359,6 +361,34 @@ def _check_set_name(name: object, manifest_name: str) -> str:
     return name
 
 
+_HELD: list[int] = []  # the signals ``_signals_deferred`` is holding back, in order
+
+
+@contextlib.contextmanager
+def _signals_deferred() -> Iterator[None]:
+    """Hold Ctrl-C and SIGTERM back while a set's files are renamed into place, so that a
+    signal there lands after the manifest: the set then appears whole, and the process exits
+    (130, 143) right after. Python runs signal handlers in the main thread only, so this swaps
+    them there (blocking the signal would not do: another thread, numba's or BLAS's, would take
+    it); elsewhere nothing is held back."""
+    import threading
+
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    held = (signal.SIGINT, signal.SIGTERM)
+    old = {s: signal.signal(s, lambda signum, frame: _HELD.append(signum)) for s in held}
+    try:
+        yield
+    finally:
+        for s, handler in old.items():
+            signal.signal(s, handler)
+        if _HELD:
+            signum = _HELD[0]
+            _HELD.clear()
+            signal.raise_signal(signum)  # handled now, by the handler it was meant for
+
+
 @contextlib.contextmanager
 def _lock(folder: Path, manifest_name: str) -> Iterator[None]:
     """An exclusive lock on the folder's set (released when the process dies, even by SIGKILL)."""
@@ -455,7 +485,8 @@ def write_set(
     the package did not write), and the manifest (``{"schema", "set", "files": {name:
     sha256}}`` and ``info``) is written last, atomically. A failure before the renames leaves
     the older set whole; one during them (SIGKILL) leaves files that do not match any
-    manifest, which ``is_complete`` reports as incomplete. Concurrent writers take turns at the
+    manifest, which ``is_complete`` reports as incomplete (Ctrl-C and SIGTERM are held back
+    during the renames, so they never do that). Concurrent writers take turns at the
     renames, so the last complete set wins and sets never mix. ``folder`` is created if needed;
     a target that is a folder is an error before anything is written.
     """
@@ -483,7 +514,7 @@ def write_set(
             digests[name] = _sha256(tmp)
             fault("set-staged")
         doc = dict(info or {}) | {"schema": SET_SCHEMA, "set": secrets.token_hex(8), "files": digests}
-        with _lock(folder, manifest_name):
+        with _lock(folder, manifest_name), _signals_deferred():
             old = read_manifest(folder, manifest_name)
             with contextlib.suppress(FileNotFoundError):
                 os.unlink(folder / manifest_name)

@@ -1,0 +1,130 @@
+"""Ctrl-C and SIGTERM during the clustering and during a set's write (issue 16): exit 130 and
+143, one line, no traceback (numba's ``SystemError`` included), and the files left are the
+older complete set or the new complete one, never a mix, never a temporary file.
+
+Made deterministic with the fault hook (files.fault): ``STAGE:pause`` stops the command at a
+stage until the test signals it; ``alphabet:interrupt`` / ``alphabet:terminate`` has the process
+signal itself half a second into the clustering, which is then inside numba's compiled code.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from discrete_actions import cli, files
+
+ROOT = Path(__file__).resolve().parents[1]
+DATA = str(ROOT / "data" / "experiences.npz")
+# One method, tiny randomizations: the write comes a few seconds in.
+QUICK = ["reproduce", "--data", "{planted}", "--method", "paper", "--L", "20", "--M", "300", "--k", "4", "--band", "3",
+         "--randomizations", "100"]  # fmt: skip
+# A clustering of several seconds (full DTW, L = 200), so the signal lands inside it.
+SLOW = ["reproduce", "--data", DATA, "--method", "paper", "--L", "200", "--M", "3000", "--k", "8",
+        "--randomizations", "100"]  # fmt: skip
+OLD = {"actions.json": b'{"old": true}\n', "figure1.png": b"old png", "figure2.png": b"old png",
+       "summary.md": b"old\n"}  # fmt: skip
+
+
+def start(argv, fault: str) -> subprocess.Popen:
+    env = os.environ | {files.FAULT_ENV: fault, "PYTHONPATH": str(ROOT)}
+    return subprocess.Popen([sys.executable, "-m", "discrete_actions", *argv], env=env, stdout=subprocess.DEVNULL,
+                            stderr=subprocess.PIPE, text=True)  # fmt: skip
+
+
+def wait_for(p: subprocess.Popen, line: str) -> None:
+    got = p.stderr.readline()
+    assert got.strip() == line, got + p.stderr.read()
+
+
+def finish(p: subprocess.Popen, code: int) -> str:
+    err = p.stderr.read()
+    assert p.wait(timeout=120) == code, err
+    assert "Traceback" not in err and "SystemError" not in err, err
+    assert err.strip().splitlines()[-1] == ("interrupted" if code == 130 else "terminated"), err
+    return err
+
+
+def old_set(folder: Path) -> dict:
+    files.write_set(folder, OLD, info={"command": "reproduce"})
+    (folder / "notes.txt").write_text("mine\n")
+    return files.read_set(folder)
+
+
+def no_temporary_files(folder: Path) -> bool:
+    return not [p for p in folder.rglob("*") if files.is_leftover(p.name)]
+
+
+SIGNALS = [(signal.SIGINT, 130), (signal.SIGTERM, 143)]
+
+
+@pytest.mark.parametrize(("action", "code"), [("interrupt", 130), ("terminate", 143)])
+def test_a_signal_inside_the_clustering_exits_cleanly_and_the_old_set_survives(tmp_path, action, code):
+    out = tmp_path / "out"
+    before = old_set(out)
+    p = start([*SLOW, "--out", str(out)], f"alphabet:{action}")
+    wait_for(p, "fault: signal at alphabet")
+    finish(p, code)
+    assert files.read_set(out) == before and (out / "actions.json").read_bytes() == OLD["actions.json"]
+    assert (out / "notes.txt").read_text() == "mine\n" and no_temporary_files(out)
+
+
+@pytest.fixture(scope="module")
+def planted(tmp_path_factory) -> str:
+    from planted import planted_set
+
+    from discrete_actions.experiences import save
+
+    return str(save(planted_set(seed=2), tmp_path_factory.mktemp("planted") / "planted.npz"))
+
+
+@pytest.mark.parametrize(("sig", "code"), SIGNALS)
+def test_a_signal_while_the_set_is_staged_leaves_the_old_set_whole(tmp_path, planted, sig, code):
+    out = tmp_path / "out"
+    before = old_set(out)
+    p = start([*[a.format(planted=planted) for a in QUICK], "--out", str(out)], "set-staged:pause")
+    wait_for(p, "fault: paused at set-staged")
+    assert not no_temporary_files(out)  # the first new file is staged beside the old set
+    p.send_signal(sig)
+    finish(p, code)
+    assert files.read_set(out) == before and no_temporary_files(out)
+    assert sorted(x.name for x in out.iterdir()) == sorted([*OLD, "MANIFEST.json", ".MANIFEST.json.lock", "notes.txt"])
+
+
+@pytest.mark.parametrize(("sig", "code"), SIGNALS)
+def test_a_signal_during_the_renames_waits_for_the_manifest_so_the_new_set_is_whole(tmp_path, sig, code):
+    """``course --student --force`` over a teacher's copy (a set written by files.write_set, as
+    reproduce's): the signal comes after the first rename and is held until the manifest."""
+    from discrete_actions.course import GUIDE, MANIFEST, copy_course
+
+    out = tmp_path / "class"
+    copy_course(out)
+    (out / "notes.txt").write_text("mine\n")
+    before = files.read_set(out, MANIFEST)
+    p = start(["course", str(out), "--student", "--force"], "set-replacing:pause")
+    wait_for(p, "fault: paused at set-replacing")
+    p.send_signal(sig)
+    finish(p, code)
+    after = files.read_set(out, MANIFEST)  # complete: the new set, not a mix
+    assert after["set"] != before["set"] and GUIDE in before["files"] and not (out / GUIDE).exists()
+    assert (out / "notes.txt").read_text() == "mine\n" and no_temporary_files(out)
+
+
+@pytest.mark.parametrize(("wrapped", "code"), [(KeyboardInterrupt(), 130), (SystemExit(143), 143)])
+def test_a_signal_wrapped_by_numba_is_still_a_clean_exit(capsys, wrapped, code):
+    """numba raises ``SystemError: CPUDispatcher(...) returned a result with an exception set``
+    with the KeyboardInterrupt (or exit_on_sigterm's SystemExit) as its cause."""
+
+    def clustering():
+        try:
+            raise wrapped
+        except BaseException as e:
+            raise SystemError("CPUDispatcher(<function _dba_step>) returned a result with an exception set") from e
+
+    assert cli.run_command(clustering) == code
+    assert capsys.readouterr().err == ("interrupted\n" if code == 130 else "terminated\n")
