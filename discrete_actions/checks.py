@@ -31,7 +31,7 @@ def check_int(name: str, value: object, lo: int | None = None, hi: int | None = 
     """Return ``value`` as an int, or raise naming ``name`` and the valid range."""
     if not _is_int(value):
         raise DiscreteActionsError(f"{name} must be an integer in {_range(lo, hi)}, got {_shown(value)}")
-    v = int(value)
+    v = int(value)  # type: ignore[call-overload]  # _is_int: an int or a numpy integer
     if (lo is not None and v < lo) or (hi is not None and v > hi):
         raise DiscreteActionsError(f"{name} must be in {_range(lo, hi)}, got {v}")
     return v

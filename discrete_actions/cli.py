@@ -24,7 +24,7 @@ import os
 import sys
 import time
 from collections.abc import Callable, Sequence
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any, NoReturn
 
 from .checks import DiscreteActionsError, parse_float, parse_int
 
@@ -47,7 +47,7 @@ TRACEBACK_ENV = "DISCRETE_ACTIONS_TRACEBACK"  # set to 1: an internal error show
 class Parser(argparse.ArgumentParser):
     """argparse with one-line usage errors: ``PROG: error: MESSAGE (see PROG --help)``, exit 2."""
 
-    def error(self, message: str):  # type: ignore[override]  # argparse's NoReturn
+    def error(self, message: str) -> NoReturn:
         self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
 
 
@@ -94,7 +94,7 @@ def _config(args: argparse.Namespace) -> Config:
     """The Config the options ask for; every error names the flag (``--alpha``)."""
     from .config import INT_LIMITS, Config, check_fields
 
-    values: dict[str, object] = {}
+    values: dict[str, Any] = {}  # each value checked below, then by Config itself
     for name, (kind, _text) in _CONFIG_HELP.items():
         text, flag = getattr(args, name), FLAGS[name]
         if kind == "int":
@@ -300,17 +300,18 @@ def _first_line(e: BaseException) -> str:
 
 def _simulate(args: argparse.Namespace) -> int:
     from .checks import MAX_SEED
-    from .experiences import MAX_RUNS, DURATION_RANGE, PARAM_RANGE, check_out_path, check_plan, collect, save
+    from .experiences import DURATION_RANGE, MAX_RUNS, PARAM_RANGE, check_out_path, check_plan, collect, save
     from .report import describe
 
     names = {"seed": "--seed", "n_wheels": "--wheels", "n_null": "--null", "n_open_space": "--open-space"}
-    counts = [parse_int(names[k], getattr(args, a), 0, MAX_RUNS) for k, a in
-              (("n_wheels", "wheels"), ("n_null", "null"), ("n_open_space", "open_space"))]  # fmt: skip
+    wheels = parse_int("--wheels", args.wheels, 0, MAX_RUNS)
+    null = parse_int("--null", args.null, 0, MAX_RUNS)
+    open_space = parse_int("--open-space", args.open_space, 0, MAX_RUNS)
     seed = parse_int("--seed", args.seed, 0, MAX_SEED)
-    check_plan(seed, *counts, PARAM_RANGE, DURATION_RANGE, names)  # the ranges, with the flags' names
+    check_plan(seed, wheels, null, open_space, PARAM_RANGE, DURATION_RANGE, names)  # the ranges, with the flags
     out = check_out_path(args.out, "--out")  # before the simulation, not after it
     t0 = time.perf_counter()
-    es = collect(seed=seed, n_wheels=counts[0], n_null=counts[1], n_open_space=counts[2])
+    es = collect(seed=seed, n_wheels=wheels, n_null=null, n_open_space=open_space)
     save(es, out)
     print(describe(es))
     print(f"wrote {out} in {time.perf_counter() - t0:.1f} s")

@@ -82,9 +82,8 @@ def lab_overrides_path(prefix: str | os.PathLike = sys.prefix) -> Path:
 def write_lab_settings(prefix: str | os.PathLike = sys.prefix) -> Path:
     """Set JupyterLab's notebook windowing mode to ``defer`` in this environment's overrides
     (kept: every other override). In the "full" mode an off-screen panel can vanish."""
-    from .files import write_text
-
     from .checks import DiscreteActionsError
+    from .files import write_text
 
     path = lab_overrides_path(prefix)
     try:

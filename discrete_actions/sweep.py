@@ -325,9 +325,7 @@ class Sweep:
         set_(self, "open_space", check_int("--open-space", self.open_space, 0, MAX_RUNS))
         runs = self.wheels + self.null + self.open_space
         if runs > MAX_RUNS:
-            raise DiscreteActionsError(
-                f"--wheels + --null + --open-space must be at most {MAX_RUNS} runs, got {runs}"
-            )
+            raise DiscreteActionsError(f"--wheels + --null + --open-space must be at most {MAX_RUNS} runs, got {runs}")
         set_(self, "durations", _durations(self.durations))
         set_(self, "data", check_choice("--data", self.data, DATA))
         if FEATURES in self.engine and self.band != (None,):
@@ -340,7 +338,8 @@ class Sweep:
         shortest = round(self.durations[0] * 100)  # samples (10 ms each) of the shortest run a set can hold
         if max(self.L) > shortest:
             raise DiscreteActionsError(
-                f"--L {max(self.L)} must be at most {shortest} (the samples of a --durations {self.durations[0]:g} s run)"
+                f"--L {max(self.L)} must be at most {shortest} "
+                f"(the samples of a --durations {self.durations[0]:g} s run)"
             )
         if max(self.M) * max(self.L) > MAX_SEQUENCE_CELLS:
             raise DiscreteActionsError(

@@ -280,7 +280,8 @@ def test_a_bad_value_is_one_line_naming_the_flag_the_value_and_the_range(argv, f
 
 
 def _commands(parser: argparse.ArgumentParser) -> set[str]:
-    (sub,) = [a for a in parser._actions if isinstance(a, argparse._SubParsersAction)]
+    # argparse has no public list of a parser's subcommands
+    (sub,) = [a for a in parser._actions if isinstance(a, argparse._SubParsersAction)]  # noqa: SLF001
     return set(sub.choices)
 
 

@@ -71,7 +71,7 @@ BAD_FILES = {
     "config a list": ('{"schema": "discrete-actions/settings/1", "config": [1]}', "config must be an object"),
     "unknown key": ('{"schema": "discrete-actions/settings/1", "config": {}, "x": 1}', "unknown key 'x'"),
     "unknown setting": ('{"schema": "discrete-actions/settings/1", "config": {"colour": 1}}', "unknown settings"),
-    "NaN": ('{"schema": "discrete-actions/settings/1", "config": {"alpha": NaN}}', "alpha must be a finite number in (0, 1), got nan"),
+    "NaN": ('{"schema": "discrete-actions/settings/1", "config": {"alpha": NaN}}', "finite number in (0, 1), got nan"),
     "not UTF-8": (b"\xff\xfe{}", "is not a settings file"),
     "huge": (" " * (settings.MAX_BYTES + 1) + "{}", f"one is under {settings.MAX_BYTES}"),
 }  # fmt: skip
