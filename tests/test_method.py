@@ -239,8 +239,8 @@ def test_config_rejects_bad_values(change, match):
 def test_data_dependent_checks(planted):
     with pytest.raises(DiscreteActionsError, match="L must be at most 600"):
         planted.run(CHEAP.replace(L=601))
-    with pytest.raises(DiscreteActionsError, match="k must be at most M = 300"):
-        planted.run(CHEAP.replace(k=301))
+    with pytest.raises(DiscreteActionsError, match="k must be at most M = 50"):
+        planted.run(CHEAP.replace(M=50, k=60))
     es = planted.es
     no_wheels = es.__class__(
         **(

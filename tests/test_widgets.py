@@ -102,7 +102,7 @@ def test_bad_settings_are_a_message_not_a_traceback(pipe, tmp_path):
     q = widgets.alphabet_panel(pipe, settings_path=path)
     assert q.controls["L"].value == Config().L and "outside this panel" in q.message.value
     # A combination the data cannot support: a clear message, no result, no exception.
-    settings.save(START.replace(M=10_000_000), path)
+    settings.save(START.replace(M=900_000), path)  # valid, but more L-sequences than the data have
     r = widgets.actions_panel(pipe, settings_path=path)
     assert r.result is None and "M must be at most" in r.message.value
 
