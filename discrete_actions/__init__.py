@@ -5,3 +5,43 @@ Actions and Outcomes through Interaction" (Canadian AI 2001). See README.md.
 """
 
 __version__ = "0.1.0"
+
+
+def _numba_cache_dir() -> None:
+    """Give numba a cache folder it can write in before any module imports it (issue 16).
+
+    numba caches the compiled DTW engine beside the source (``__pycache__``) or under the
+    user's ``~/.cache``; when neither is writable (a read-only install used by an account
+    without a writable home), compiling a cached function raises at import, so every command
+    would end in an internal error. Then the cache goes to a private folder of this user in the
+    temporary directory (mode 0700, checked to be the user's own: numba's cache files are
+    pickles, so never one another user could have written). NUMBA_CACHE_DIR, if set, wins.
+    """
+    import os
+    import stat
+    import tempfile
+    from pathlib import Path
+
+    if "NUMBA_CACHE_DIR" in os.environ or not hasattr(os, "getuid"):
+        return
+    here = Path(__file__).resolve().parent
+    pycache = here / "__pycache__"
+    if os.access(pycache if os.path.exists(pycache) else here, os.W_OK):  # exists: False if unreadable
+        return
+    home = Path(os.path.expanduser("~"))
+    cache = home / ".cache"
+    if os.access(cache if os.path.exists(cache) else home, os.W_OK):
+        return  # numba's user-wide cache works
+    private = Path(tempfile.gettempdir()) / f"discrete-actions-numba-{os.getuid()}"
+    try:
+        private.mkdir(mode=0o700)
+    except FileExistsError:
+        st = os.lstat(private)
+        if not stat.S_ISDIR(st.st_mode) or st.st_uid != os.getuid() or st.st_mode & 0o077:
+            private = Path(tempfile.mkdtemp(prefix="discrete-actions-numba-"))  # not ours: a fresh one
+    except OSError:
+        private = Path(tempfile.mkdtemp(prefix="discrete-actions-numba-"))
+    os.environ["NUMBA_CACHE_DIR"] = str(private)
+
+
+_numba_cache_dir()

@@ -332,11 +332,6 @@ def _summary(args: argparse.Namespace) -> int:
 
 
 def _plan(args: argparse.Namespace) -> int:
-
-    import matplotlib
-
-    matplotlib.use("Agg")
-
     from . import planning
     from .checks import MAX_SEED
     from .config import Config
@@ -352,6 +347,7 @@ def _plan(args: argparse.Namespace) -> int:
     t0 = time.perf_counter()
     pipe = Pipeline(_data(args.data))
     pipe.check(Config())  # the data fit the method's defaults, before the trials
+    _agg()
     learned = planning.learned_models(pipe)
     tasks = planning.tasks(trials, seed)
     results = planning.evaluate(planning.action_sets(learned), tasks, time_limit=limit)
@@ -387,12 +383,15 @@ def _doctor(lab_settings: bool) -> int:
     return 1 if bad else 0
 
 
-def _reproduce(args: argparse.Namespace) -> int:
+def _agg() -> None:
+    """matplotlib without a display, imported only after every check (its import may print
+    warnings of its own, e.g. about an unwritable config folder, which no error line should follow)."""
     import matplotlib
 
     matplotlib.use("Agg")
 
-    from . import report
+
+def _reproduce(args: argparse.Namespace) -> int:
     from .files import check_out_dir
     from .pipeline import Pipeline
 
@@ -409,6 +408,9 @@ def _reproduce(args: argparse.Namespace) -> int:
     configs = {m: cfg if args.method is None and len(methods) == 1 else cfg.replace(method=m) for m in methods}
     for c in configs.values():
         pipe.check(c, FLAGS)  # what needs the data (--L, --M, --k against it), before the clustering
+    _agg()
+    from . import report
+
     if len(methods) == 1:
         result = pipe.run(configs[methods[0]])
         report.write(result, es, out, data=data)

@@ -1278,6 +1278,7 @@ def from_args(args: argparse.Namespace) -> tuple[Sweep, Backend]:
 def main(args: argparse.Namespace) -> int:
     """``python -m discrete_actions sweep``: run, merge, report; the exit status is in the help."""
     sweep, backend = from_args(args)
+    prepare(args.out, sweep, args.force, write=False)  # DIR checked before anything is said or done
     t0 = time.perf_counter()
     n = len(sweep.tasks())
     print(f"sweep: {n} tasks x {len(sweep.evaluations()) * (sweep.shuffles + 1)} evaluations each "
