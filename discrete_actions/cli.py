@@ -335,7 +335,7 @@ def _plan(args: argparse.Namespace) -> int:
     from . import planning
     from .checks import MAX_SEED
     from .config import Config
-    from .files import check_out_dir
+    from .files import check_out_dir, check_own_set
     from .pipeline import Pipeline
 
     trials = parse_int("--trials", args.trials, 1, MAX_TRIALS)
@@ -344,6 +344,9 @@ def _plan(args: argparse.Namespace) -> int:
     if args.time_limit is not None:
         limit = parse_float("--time-limit", args.time_limit, 1.0, 3600.0)
     out = check_out_dir(args.out, "--out")  # before the trials, not after them
+    check_own_set(out, "plan")  # reproduce's results are never replaced by plan's
+    if (out / "sweep.json").exists():
+        raise DiscreteActionsError(f"--out {args.out!r} holds a sweep (sweep.json); choose another folder")
     t0 = time.perf_counter()
     pipe = Pipeline(_data(args.data))
     pipe.check(Config())  # the data fit the method's defaults, before the trials
@@ -392,7 +395,7 @@ def _agg() -> None:
 
 
 def _reproduce(args: argparse.Namespace) -> int:
-    from .files import check_out_dir
+    from .files import check_out_dir, check_own_set
     from .pipeline import Pipeline
 
     methods = _methods(args)  # a flag conflict is an error before any work
@@ -400,6 +403,7 @@ def _reproduce(args: argparse.Namespace) -> int:
     out = check_out_dir(args.out, "--out")  # before the work, not after it
     if (out / "sweep.json").exists():  # a sweep's folder: its files are never mixed with a result set
         raise DiscreteActionsError(f"--out {args.out!r} holds a sweep (sweep.json); choose another folder")
+    check_own_set(out, "reproduce")  # plan's results are never replaced by reproduce's
     t0 = time.perf_counter()
     es = _data(args.data)
     pipe = Pipeline(es)

@@ -422,6 +422,18 @@ def read_manifest(folder: str | os.PathLike, manifest_name: str = "MANIFEST.json
     return doc
 
 
+def check_own_set(folder: str | os.PathLike, command: str, flag: str = "--out") -> None:
+    """Refuse a folder whose set another command wrote (``reproduce --out`` over ``plan``'s
+    results): replacing that set would delete the other command's files. Call it before the work."""
+    doc = read_manifest(folder)
+    other = None if doc is None else doc.get("command")
+    if other is not None and other != command:
+        raise DiscreteActionsError(
+            f"{flag} {_short(os.fspath(folder))!r} holds the results of {other!r} (MANIFEST.json); "
+            f"{command} would replace them: choose another folder"
+        )
+
+
 def is_plain(name: str, manifest_name: str = "MANIFEST.json") -> bool:
     """Is ``name`` a file name a set may hold (no folder, not hidden, not the manifest)?"""
     try:

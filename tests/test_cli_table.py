@@ -117,6 +117,8 @@ ROWS = [
     R([*REP, "--out", "{file}"], "--out", "exists and is not a folder"),
     R([*REP, "--out", "{file}/sub"], "--out", "is a file, not a folder"),
     R([*REP, "--out", "/proc/o"], "--out", "'/proc/o'", "cannot write"),
+    R([*REP, "--out", "{planset}"], "--out", "holds the results of 'plan'", "choose another folder"),
+    R([*REP, "--out", "{sweepdir}"], "--out", "holds a sweep (sweep.json)"),
     # -- summary -----------------------------------------------------------------------------------
     R(["summary", "--data", ""], "data file", "empty"),
     R(["summary", "--data", "missing.npz"], "'missing.npz'", "does not exist"),
@@ -138,6 +140,8 @@ ROWS = [
     R([*PLAN, "--out", ""], "--out", "an empty string"),
     R([*PLAN, "--out", "{file}"], "--out", "exists and is not a folder"),
     R([*PLAN, "--out", "/proc/o"], "--out", "'/proc/o'", "cannot write"),
+    R([*PLAN, "--out", "{repset}"], "--out", "holds the results of 'reproduce'", "choose another folder"),
+    R([*PLAN, "--out", "{sweepdir}"], "--out", "holds a sweep (sweep.json)"),
     R(["plan", "--data", "{file}", "--out", "o"], "is a text file"),
     # -- course ------------------------------------------------------------------------------------
     R(["course", ""], "DIR", "an empty string"),
@@ -212,6 +216,8 @@ ROWS = [
     R([*SWEEP, "--out", "{file}"], "--out", "exists and is not a folder"),
     R([*SWEEP, "--out", "/proc/s"], "--out", "'/proc/s'", "cannot write"),
     R([*SWEEP, "--out", "{dir}"], "--out", "is not empty and holds no sweep.json"),
+    R([*SWEEP, "--out", "{repset}"], "--out", "holds the results of another command (MANIFEST.json)"),
+    R([*SWEEP, "--out", "{sweepdir}"], "--out", "holds a different sweep", "--force"),
     # -- study run and study report -------------------------------------------------------------------
     R([*STUDY, "--seeds", "x", "--out", "st"], "--seeds", "'x'", "ranges and/or commas"),
     R([*STUDY, "--control-seeds", "x", "--out", "st"], "--control-seeds", "'x'", "ranges and/or commas"),
@@ -238,7 +244,8 @@ ROWS = [
 
 def _fill(argv: list[str], tmp: Path) -> list[str]:
     names = {"tmp": tmp, "tiny": tmp / "tiny.npz", "file": tmp / "notes.txt", "dir": tmp / "folder",
-             "badrow": tmp / "bad.csv"}  # fmt: skip
+             "badrow": tmp / "bad.csv", "planset": tmp / "planned", "repset": tmp / "reproduced",
+             "sweepdir": tmp / "swept"}  # fmt: skip
     return [a.format(**{k: str(v) for k, v in names.items()}) for a in argv]
 
 
@@ -268,6 +275,10 @@ def test_a_bad_value_is_one_line_naming_the_flag_the_value_and_the_range(argv, f
 
     columns = [*STUDY_COLUMNS, *RESULT_COLUMNS]
     (tmp_path / "bad.csv").write_text(",".join(columns) + "\n" + ",".join("x" for _ in columns) + "\n")
+    files.write_set(tmp_path / "planned", {"plan.json": b"{}"}, info={"command": "plan"})
+    files.write_set(tmp_path / "reproduced", {"actions.json": b"{}"}, info={"command": "reproduce"})
+    (tmp_path / "swept").mkdir()
+    (tmp_path / "swept" / "sweep.json").write_text('{"schema": "discrete-actions/sweep/1", "settings": {}}')
     before = _tree(tmp_path)
     code = _run(_fill(argv, tmp_path))
     out = capsys.readouterr()
