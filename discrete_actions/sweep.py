@@ -1269,6 +1269,8 @@ def from_args(args: argparse.Namespace) -> tuple[Sweep, Backend]:
         data=args.data,
     )  # fmt: skip
     workers = None if args.workers is None else parse_int("--workers", args.workers, 1, 4096)
+    if args.scheduler is not None and not args.scheduler.strip():  # not "no scheduler": a mistake
+        raise DiscreteActionsError("--scheduler must be the ADDRESS of a Dask scheduler (e.g. tcp://host:8786), got ''")
     name = args.backend or ("dask" if args.scheduler else "loky")
     if name not in BACKENDS:
         raise DiscreteActionsError(f"--backend must be one of {', '.join(map(repr, BACKENDS))}, got {name!r}")

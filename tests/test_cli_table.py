@@ -212,6 +212,7 @@ ROWS = [
     R([*SWEEP, "--workers", "4097", "--out", "s"], "--workers", "4097", "[1, 4096]"),
     R([*SWEEP, "--backend", "loky", "--scheduler", "tcp://h:1", "--out", "s"], "--scheduler", "--backend dask"),
     R([*SWEEP, "--scheduler", "tcp://h:1", "--workers", "2", "--out", "s"], "--workers 2", "--scheduler 'tcp://h:1'"),
+    R([*SWEEP, "--scheduler", "", "--out", "s"], "--scheduler", "''", "ADDRESS"),
     R([*SWEEP, "--out", ""], "--out", "an empty string"),
     R([*SWEEP, "--out", "{file}"], "--out", "exists and is not a folder"),
     R([*SWEEP, "--out", "/proc/s"], "--out", "'/proc/s'", "cannot write"),
