@@ -645,13 +645,20 @@ def _make_dirs(lay: Layout) -> None:
     lay.data.mkdir(exist_ok=True)
 
 
+class WriteError(BackendError):
+    """A write into DIR failed (a full disk, a folder removed): the machine's, not the input's
+    (exit 1); the finished tasks are kept and the same command resumes."""
+
+
 def _write(lay: Layout, write, path: Path, what) -> None:
     """The client's writes into DIR, ``write(path, what)``: a failure there is the disk's, not
     the backend's, and says so."""
+    from .files import describe_os_error
+
     try:
         write(path, what)
     except OSError as e:
-        raise DiscreteActionsError(f"--out {str(lay.root)!r}: cannot write {path.name} ({e})") from None
+        raise WriteError(f"--out {str(lay.root)!r}: {describe_os_error(e)}") from None
 
 
 def _clear(lay: Layout, keep_data: bool) -> None:
@@ -952,7 +959,7 @@ def execute(sweep: Sweep, out: str | os.PathLike, backend: Backend = Backend(), 
     except KeyboardInterrupt:
         interrupted = True
         raise
-    except DiscreteActionsError:
+    except DiscreteActionsError:  # bad input, or a write into DIR (WriteError)
         raise
     except (Exception, asyncio.CancelledError) as e:  # a worker killed, a cluster lost (the jobs' own errors
         # never get here: run_task returns them); asyncio's CancelledError is a BaseException

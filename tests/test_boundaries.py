@@ -140,3 +140,17 @@ def test_the_command_line_as_an_unprivileged_user(shared):
     assert all("permission denied" in line for line in lines), lines
     assert "truncated" not in run.stderr and "corrupt" not in run.stderr
     assert sorted(p.name for p in shared.iterdir()) == ["ro", "secret.npz"] and not list(ro.iterdir())
+
+
+def test_a_sweeps_failed_write_is_the_machines_error_not_bad_input(tmp_path):
+    import errno
+
+    from discrete_actions import sweep as sw
+
+    def full(path, what):
+        raise OSError(errno.ENOSPC, "No space left on device", str(path))
+
+    with pytest.raises(sw.WriteError) as info:
+        sw._write(sw.Layout(tmp_path), full, tmp_path / "tasks" / "t.json", "{}")
+    assert isinstance(info.value, sw.BackendError)  # the CLI: exit 1, rerun to resume
+    assert str(info.value).endswith("t.json': no space left on the device")
