@@ -151,6 +151,6 @@ def test_a_sweeps_failed_write_is_the_machines_error_not_bad_input(tmp_path):
         raise OSError(errno.ENOSPC, "No space left on device", str(path))
 
     with pytest.raises(sw.WriteError) as info:
-        sw._write(sw.Layout(tmp_path), full, tmp_path / "tasks" / "t.json", "{}")
+        sw._write(sw.Layout(tmp_path), full, tmp_path / "tasks" / "t.json", "{}")  # noqa: SLF001 -- the one writer
     assert isinstance(info.value, sw.BackendError)  # the CLI: exit 1, rerun to resume
     assert str(info.value).endswith("t.json': no space left on the device")
