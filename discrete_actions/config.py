@@ -155,6 +155,12 @@ class Config:
 
     def __post_init__(self) -> None:
         check_fields(asdict(self))  # every range, with the field's own name
+        # numpy's numbers pass the checks; store Python's, which every writer (JSON) takes.
+        for name in (*INT_LIMITS, "band", "stride"):
+            if getattr(self, name) is not None:
+                object.__setattr__(self, name, int(getattr(self, name)))
+        for name in ("alpha", "experience_alpha"):
+            object.__setattr__(self, name, float(getattr(self, name)))
         for name, value in METHOD_FIELDS[self.method].items():
             if getattr(self, name) is None:
                 object.__setattr__(self, name, value)  # frozen: the method's value, once

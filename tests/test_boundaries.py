@@ -26,7 +26,8 @@ shared = hostile.shared  # the fixture
 def test_a_level_must_be_a_number(value):
     with pytest.raises(DiscreteActionsError, match=r"^experience_alpha must be a number in \(0, 1\), got .* \(a "):
         Config(experience_alpha=value)
-    assert Config(alpha=np.float32(0.05)).alpha == np.float32(0.05)  # numpy's numbers are numbers
+    cfg = Config(alpha=np.float32(0.25), k=np.int64(5))  # numpy's numbers are numbers, stored as Python's
+    assert cfg.alpha == 0.25 and type(cfg.alpha) is float and cfg.k == 5 and type(cfg.k) is int
 
 
 def test_nan_says_finite_and_no_range_is_invented():
