@@ -139,7 +139,11 @@ _SIGNALS = (
     "SIGKILL a hidden .NAME.PID.RANDOM.tmp may stay behind, never read as a result and deleted by the "
     "next write in its folder."
 )
-_EXIT = "exit status: 0 done; 1 the machine failed (a write: disk full, permission); 2 bad input; 70 internal error."
+_EXIT = (
+    "exit status: 0 done; 1 the machine failed (a write after the checks: a full disk); 2 bad input; "
+    "70 internal error (a bug: please report it); 130 Ctrl-C; 143 SIGTERM."
+)
+_RENAMES = "A Ctrl-C or SIGTERM during the renames is held back until the manifest is written: the new set is whole. "
 CONTRACT = {
     "simulate": (
         "files: writes the --out .npz atomically (files.atomic_write): it appears whole when the command "
@@ -151,17 +155,19 @@ CONTRACT = {
         "(each file's sha256) written last. With --method both: one such set in DIR/paper/ and in "
         "DIR/all-centroids/, and DIR/summary.md with a MANIFEST.json naming both. A set is whole when its "
         "manifest matches (files.is_complete); an older complete set survives a failure or a signal, and "
-        "only files a manifest names are replaced. " + _SIGNALS
+        "only files a manifest names are replaced. " + _RENAMES + _SIGNALS
     ),
     "summary": "files: reads --data, writes nothing.",
     "plan": (
         "files: writes DIR/plan.json, models.json, plan.png as one set with DIR/MANIFEST.json last "
-        "(files.write_set): whole or not at all; an older complete set survives a failure or a signal. " + _SIGNALS
+        "(files.write_set): whole or not at all; an older complete set survives a failure or a signal. "
+        + _RENAMES
+        + _SIGNALS
     ),
     "course": (
         "files: writes the notebooks (and, for the teacher's edition, TEACHERS_GUIDE.md) into DIR as one set "
         "with DIR/.discrete-actions-course.json last; every target is checked before anything is written; "
-        "--force replaces only files that manifest lists, never yours. " + _SIGNALS
+        "--force replaces only files that manifest lists, never yours. " + _RENAMES + _SIGNALS
     ),
     "doctor": (
         "files: writes nothing, except with --lab-settings JupyterLab's overrides.json in this environment "
@@ -180,8 +186,9 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True)
 
     def command(name: str, help: str) -> argparse.ArgumentParser:
-        epilog = CONTRACT[name] + ("" if name == "doctor" else f"\n\n{_EXIT}")
-        return sub.add_parser(name, help=help, epilog=epilog)
+        return sub.add_parser(
+            name, help=help, epilog=epilog(name), formatter_class=argparse.RawDescriptionHelpFormatter
+        )
 
     from .experiences import MAX_RUNS
 
@@ -228,6 +235,15 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 MAX_TRIALS = 10_000  # plan --trials
+
+
+def epilog(name: str) -> str:
+    """A command's --help epilog: its file contract (``CONTRACT``) and the exit status, as
+    paragraphs wrapped to 80 columns (a new command adds its entry to CONTRACT)."""
+    import textwrap
+
+    paragraphs = [CONTRACT[name]] + ([] if name == "doctor" else [_EXIT])
+    return "\n\n".join(textwrap.fill(p, 80) for p in paragraphs)
 
 
 def main(argv: Sequence[str] | None = None) -> int:
