@@ -1,6 +1,7 @@
 """files.py: atomic writes under signals, leftovers of killed writers, sets of files, output
 paths (issue 16). Real subprocesses, paused at a known stage by the fault hook."""
 
+import hashlib
 import json
 import os
 import signal
@@ -210,7 +211,12 @@ WRITER = textwrap.dedent("""
 
 def set_tag(folder) -> str:
     doc = files.read_set(folder)
-    tags = {(folder / n).read_bytes().split(b":")[0].decode() for n in doc["files"]}
+    tags = set()
+    for name, digest in doc["files"].items():
+        data = (folder / name).read_bytes()
+        if hashlib.sha256(data).hexdigest() != digest:  # a writer renamed it since read_set checked it:
+            raise DiscreteActionsError("changed while read")  # this reader saw an incomplete set, not a mix
+        tags.add(data.split(b":")[0].decode())
     assert tags == {doc["tag"]}, (tags, doc["tag"])  # never a mix
     return doc["tag"]
 
