@@ -6,81 +6,87 @@ sweep.py), ``plan`` plans with the actions it finds, ``course`` copies the noteb
 class, ``doctor`` checks the installation. Each command parses its options here and leaves the
 work, and the files it writes, to the library (``report.write``, ``planning.write``).
 Every error in the input is one line on stderr and a non-zero exit, never a traceback.
+
+Options are read as text and checked by ``checks.parse_int``/``parse_float`` and the library's
+own checks with the flag's name (``--alpha``), all before any computation, so that every bad
+value is one line naming the flag, the value and the allowed range. ``run_command`` maps what
+a command raises to the exit codes (``EXIT_CODES``): 2 bad input (``DiscreteActionsError``,
+argparse's usage errors), 1 a failure of the machine (an ``OSError`` while writing: a full disk,
+a folder removed under us; a backend that broke down), 130 and 143 Ctrl-C and SIGTERM, 70 an
+internal error (a bug: one line asking for a report, no traceback unless
+``DISCRETE_ACTIONS_TRACEBACK=1``).
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 import time
 from collections.abc import Callable, Sequence
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any, NoReturn
 
-from .checks import DiscreteActionsError
+from .checks import DiscreteActionsError, parse_float, parse_int
 
 if TYPE_CHECKING:
     from .config import Config
 
 
-def _nonneg_int(text: str) -> int:
-    try:
-        v = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"must be an integer, got {text!r}") from None
-    if v < 0:
-        raise argparse.ArgumentTypeError(f"must be >= 0, got {v}")
-    return v
-
-
 def _param_range(text: str) -> tuple[float, float]:
-    """LOW,HIGH in mm/s: the range each wheels run's r and l are drawn from (paper 3.1;
-    experiences.PARAM_RANGE). The bounds are checked against the motors here, the order too,
-    so the error names the option as typed."""
+    """``--param-range LOW,HIGH`` in mm/s: the range each wheels run's r and l are drawn from
+    (paper 3.1; experiences.PARAM_RANGE), checked whole so that the error quotes the text."""
     from .experiences import MAX_WHEEL_SPEED
 
     parts = text.split(",")
     try:
         lo, hi = (float(v) for v in parts)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"must be LOW,HIGH in mm/s (e.g. -50,300), got {text!r}") from None
+        raise DiscreteActionsError(f"--param-range must be LOW,HIGH in mm/s (e.g. -50,300), got {text!r}") from None
     limit = float(MAX_WHEEL_SPEED)
     if not all(-limit <= v <= limit for v in (lo, hi)):  # also refuses nan and inf
-        raise argparse.ArgumentTypeError(f"each bound must be in [{-limit:g}, {limit:g}] mm/s, got {text!r}")
+        raise DiscreteActionsError(f"--param-range: each bound must be in [{-limit:g}, {limit:g}] mm/s, got {text!r}")
     if lo >= hi:
-        raise argparse.ArgumentTypeError(f"LOW must be below HIGH, got {text!r}")
+        raise DiscreteActionsError(f"--param-range: LOW must be below HIGH, got {text!r}")
     return lo, hi
-
-
-def _band(text: str) -> int | None:
-    if text.lower() == "none":
-        return None
-    try:
-        return int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"must be an integer radius or 'none', got {text!r}") from None
 
 
 def _data_argument(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--data", default=None, help="an experience set .npz (default: the shipped one)")
 
 
-# The reproduce options: one per Config field, with its type, and its help without the default,
-# which comes from Config itself (its one home).
-_CONFIG_HELP: dict[str, tuple[Callable[[str], object], str]] = {
-    "L": (int, "L-sequence length in samples (100 samples = 1 s)"),
-    "M": (int, "L-sequences sampled for clustering"),
-    "k": (int, "number of centroids"),
-    "band": (_band, "Sakoe-Chiba radius (0: Euclidean), or 'none' for full DTW"),
-    "engine": (str, "alphabet engine: numba (fast DTW), tslearn (the reference DTW) or features (baseline)"),
-    "grid": (int, "grid cells per axis"),
-    "alpha": (float, "significance level"),
-    "experience_alpha": (float, "distinctive-experience level"),
-    "correction": (str, "multiple-comparison correction"),
-    "test": (str, "centroid test, one step of a method: not with --method"),
-    "screen": (str, "centroids to analyse, one step of a method: not with --method"),
-    "seed": (int, "random seed"),
-    "randomizations": (int, "randomizations R"),
+EXIT_CODES = {"ok": 0, "failure": 1, "bad input": 2, "internal error": 70, "Ctrl-C": 130, "SIGTERM": 143}
+REPORT = (
+    "please report it, with the command line and the output of `python -m discrete_actions doctor`, "
+    "to the package's maintainers (the issue tracker of the repository it came from)"
+)
+TRACEBACK_ENV = "DISCRETE_ACTIONS_TRACEBACK"  # set to 1: an internal error shows its traceback
+
+
+class Parser(argparse.ArgumentParser):
+    """argparse with one-line usage errors: ``PROG: error: MESSAGE (see PROG --help)``, exit 2."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
+# The reproduce options: one per Config field, with its kind, and its help without the default,
+# which comes from Config itself (its one home). Values are read as text and checked in _config.
+_CONFIG_HELP: dict[str, tuple[str, str]] = {
+    "L": ("int", "L-sequence length in samples (100 samples = 1 s)"),
+    "M": ("int", "L-sequences sampled for clustering"),
+    "k": ("int", "number of centroids"),
+    "band": ("band", "Sakoe-Chiba radius (0: Euclidean), or 'none' for full DTW"),
+    "engine": ("str", "alphabet engine: numba (fast DTW), tslearn (the reference DTW) or features (baseline)"),
+    "grid": ("int", "grid cells per axis"),
+    "alpha": ("float", "significance level"),
+    "experience_alpha": ("float", "distinctive-experience level"),
+    "correction": ("str", "multiple-comparison correction"),
+    "test": ("str", "centroid test, one step of a method: not with --method"),
+    "screen": ("str", "centroids to analyse, one step of a method: not with --method"),
+    "seed": ("int", "random seed"),
+    "randomizations": ("int", "randomizations R"),
 }
+FLAGS = {name: f"--{name.replace('_', '-')}" for name in _CONFIG_HELP}  # field -> the flag as typed
 
 
 def _config_arguments(parser: argparse.ArgumentParser) -> None:
@@ -89,13 +95,13 @@ def _config_arguments(parser: argparse.ArgumentParser) -> None:
 
     choices = {"engine": ALPHABET_ENGINES, "correction": CORRECTIONS, "test": TESTS, "screen": SCREENS}
     defaults = Config()
-    for name, (kind, text) in _CONFIG_HELP.items():
+    for name, (_kind, text) in _CONFIG_HELP.items():
         default = getattr(defaults, name)
         among = f": {', '.join(choices[name])}" if name in choices else ""
         shown = "none" if default is None else default
         if name in METHOD_STEPS:  # None: the method's; given, the one configuration it names
             default, shown = None, "the method's"
-        parser.add_argument(f"--{name.replace('_', '-')}", dest=name, type=kind, default=default,
+        parser.add_argument(FLAGS[name], dest=name, default=default,
                             help=f"{text}{among} (default {shown})")  # fmt: skip
 
 
@@ -103,9 +109,30 @@ METHOD_STEPS = ("test", "screen")  # the fields a named method fixes (config.MET
 
 
 def _config(args: argparse.Namespace) -> Config:
-    from .config import Config
+    """The Config the options ask for; every error names the flag (``--alpha``)."""
+    from .config import INT_LIMITS, Config, check_fields
 
-    return Config(**{name: getattr(args, name) for name in _CONFIG_HELP})
+    values: dict[str, Any] = {}  # each value checked below, then by Config itself
+    for name, (kind, _text) in _CONFIG_HELP.items():
+        text, flag = getattr(args, name), FLAGS[name]
+        if kind == "int":
+            values[name] = parse_int(flag, text, *INT_LIMITS[name])
+        elif kind == "band":  # its range depends on --L: check_fields checks it
+            if text is None or (isinstance(text, str) and text.strip().lower() == "none"):
+                values[name] = None
+            else:
+                try:
+                    values[name] = int(text) if isinstance(text, str) else text
+                except ValueError:
+                    raise DiscreteActionsError(
+                        f"{flag} must be an integer radius in [0, --L - 1] or 'none', got {text!r}"
+                    ) from None
+        elif kind == "float":
+            values[name] = parse_float(flag, text, 0.0, 1.0, open_lo=True, open_hi=True)  # both are levels
+        else:
+            values[name] = text
+    check_fields(values, FLAGS)  # the ranges and the pairs (--band below --L), with the flags' names
+    return Config(**values)
 
 
 def _methods(args: argparse.Namespace) -> tuple[str, ...]:
@@ -124,27 +151,80 @@ def _methods(args: argparse.Namespace) -> tuple[str, ...]:
     return METHODS if args.method in (None, "both") else (args.method,)
 
 
-def build_parser() -> argparse.ArgumentParser:
-    from .experiences import PARAM_RANGE  # the range's one home (and simulate's default)
+# The file contract of each command (data/README.md, "The file contract"), in its --help.
+_SIGNALS = (
+    "Ctrl-C exits 130 and SIGTERM 143, leaving no partial output (temporary files are removed); after "
+    "SIGKILL a hidden .NAME.PID.RANDOM.tmp may stay behind, never read as a result and deleted by the "
+    "next write in its folder."
+)
+_EXIT = (
+    "exit status: 0 done; 1 the machine failed (a write after the checks: a full disk); 2 bad input; "
+    "70 internal error (a bug: please report it); 130 Ctrl-C; 143 SIGTERM."
+)
+_RENAMES = "A Ctrl-C or SIGTERM during the renames is held back until the manifest is written: the new set is whole. "
+CONTRACT = {
+    "simulate": (
+        "files: writes the --out .npz atomically (files.atomic_write): it appears whole when the command "
+        "succeeds; a failure or a signal leaves the old file (or none) as it was. " + _SIGNALS
+    ),
+    "reproduce": (
+        "files: writes DIR/actions.json, figure1.png, figure2.png, summary.md as one set (files.write_set): "
+        "every file is written to a temporary name first, then renamed into place, with DIR/MANIFEST.json "
+        "(each file's sha256) written last. With --method both: one such set in DIR/paper/ and in "
+        "DIR/all-centroids/, and DIR/summary.md with a MANIFEST.json naming both. A set is whole when its "
+        "manifest matches (files.is_complete); an older complete set survives a failure or a signal, and "
+        "only files a manifest names are replaced. " + _RENAMES + _SIGNALS
+    ),
+    "summary": "files: reads --data, writes nothing.",
+    "plan": (
+        "files: writes DIR/plan.json, models.json, plan.png as one set with DIR/MANIFEST.json last "
+        "(files.write_set): whole or not at all; an older complete set survives a failure or a signal. "
+        + _RENAMES
+        + _SIGNALS
+    ),
+    "course": (
+        "files: writes the notebooks (and, for the teacher's edition, TEACHERS_GUIDE.md) into DIR as one set "
+        "with DIR/.discrete-actions-course.json last; every target is checked before anything is written; "
+        "--force replaces only files that manifest lists, never yours. " + _RENAMES + _SIGNALS
+    ),
+    "doctor": (
+        "files: writes nothing, except with --lab-settings JupyterLab's overrides.json in this environment "
+        "(atomically, every other setting kept). exit status: 0 all good; 1 a problem found; 2 bad input."
+    ),
+}
 
-    parser = argparse.ArgumentParser(
+
+def build_parser() -> argparse.ArgumentParser:
+    from .experiences import MAX_WHEEL_SPEED, PARAM_RANGE  # their one home (and simulate's default)
+
+    parser = Parser(
         prog="python -m discrete_actions",
         description="Learn a robot's discrete actions from its experience (King & Oates 2001).",
+        epilog="Each command's --help says what it writes and what a failure or a signal leaves (data/README.md, "
+        "'The file contract'). Bad input is one line on stderr, exit 2.",
     )
     sub = parser.add_subparsers(dest="command", required=True)
 
-    sim = sub.add_parser("simulate", help="record an experience set with the simulated Pioneer-1")
-    sim.add_argument("--seed", type=_nonneg_int, default=0, help="random seed (default 0)")
-    sim.add_argument("--wheels", type=_nonneg_int, default=96, help="wheels(r, l) runs (default 96)")
-    sim.add_argument("--null", type=_nonneg_int, default=12, help="null runs (default 12)")
-    sim.add_argument("--open-space", type=_nonneg_int, default=12, help="open-space runs (default 12)")
-    sim.add_argument("--param-range", type=_param_range, default=PARAM_RANGE, metavar="LOW,HIGH",
+    def command(name: str, help: str) -> argparse.ArgumentParser:
+        return sub.add_parser(
+            name, help=help, epilog=epilog(name), formatter_class=argparse.RawDescriptionHelpFormatter
+        )
+
+    from .experiences import MAX_RUNS
+
+    sim = command("simulate", "record an experience set with the simulated Pioneer-1")
+    sim.add_argument("--seed", default="0", help="random seed, in [0, 2**63 - 1] (default 0)")
+    sim.add_argument("--wheels", default="96", help=f"wheels(r, l) runs (default 96; at most {MAX_RUNS} runs in all)")
+    sim.add_argument("--null", default="12", help="null runs (default 12)")
+    sim.add_argument("--open-space", default="12", help="open-space runs (default 12)")
+    sim.add_argument("--param-range", default=f"{PARAM_RANGE[0]:g},{PARAM_RANGE[1]:g}", metavar="LOW,HIGH",
                      help="the range in mm/s each wheels run's r and l are drawn from, uniformly "
-                          f"(default {PARAM_RANGE[0]:g},{PARAM_RANGE[1]:g}, the paper's; a negative LOW needs "
-                          "the = form, --param-range=-50,300)")  # fmt: skip
+                          f"(default {PARAM_RANGE[0]:g},{PARAM_RANGE[1]:g}, the paper's; each bound in "
+                          f"[{-MAX_WHEEL_SPEED:g}, {MAX_WHEEL_SPEED:g}]; a negative LOW needs the = form, "
+                          "--param-range=-50,300)")  # fmt: skip
     sim.add_argument("--out", required=True, help="output .npz file (written atomically)")
 
-    rep = sub.add_parser("reproduce", help="learn the discrete actions and write the paper's figures")
+    rep = command("reproduce", "learn the discrete actions and write the paper's figures")
     _data_argument(rep)
     _config_arguments(rep)
     rep.add_argument("--method", choices=("paper", "all-centroids", "both"), default=None,
@@ -153,23 +233,23 @@ def build_parser() -> argparse.ArgumentParser:
                           "not with --test or --screen, which run one configuration)")  # fmt: skip
     rep.add_argument("--out", required=True, help="output directory")
 
-    summ = sub.add_parser("summary", help="describe a recorded experience set")
+    summ = command("summary", "describe a recorded experience set")
     _data_argument(summ)
 
-    pl = sub.add_parser("plan", help="plan with the learned actions in the simulator, against baselines")
+    pl = command("plan", "plan with the learned actions in the simulator, against baselines")
     _data_argument(pl)
-    pl.add_argument("--trials", type=int, default=50, help="start and goal pairs (default 50)")
-    pl.add_argument("--seed", type=_nonneg_int, default=0, help="seed of the starts and goals (default 0)")
-    pl.add_argument("--time-limit", type=float, default=None,
-                    help="robot seconds per trial (default: planning.TIME_LIMIT)")  # fmt: skip
+    pl.add_argument("--trials", default="50", help=f"start and goal pairs, in [1, {MAX_TRIALS}] (default 50)")
+    pl.add_argument("--seed", default="0", help="seed of the starts and goals (default 0)")
+    pl.add_argument("--time-limit", default=None,
+                    help="robot seconds per trial, in [1, 3600] (default: planning.TIME_LIMIT)")  # fmt: skip
     pl.add_argument("--out", required=True, help="output directory: plan.json, models.json, plan.png")
 
-    course = sub.add_parser("course", help="copy the notebooks to a folder, for a class")
+    course = command("course", "copy the notebooks to a folder, for a class")
     course.add_argument("dir", metavar="DIR", help="folder to write the notebooks to (created if needed)")
     course.add_argument("--student", action="store_true", help="leave out the solution cells")
     course.add_argument("--force", action="store_true", help="overwrite notebooks already in DIR")
 
-    doc = sub.add_parser("doctor", help="check the installation: versions, widgets, numba cache, data")
+    doc = command("doctor", "check the installation: versions, widgets, numba cache, data")
     doc.add_argument("--lab-settings", action="store_true",
                      help="first set JupyterLab's windowing mode to 'defer' in this environment")  # fmt: skip
 
@@ -179,28 +259,53 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+MAX_TRIALS = 10_000  # plan --trials
+
+
+def epilog(name: str) -> str:
+    """A command's --help epilog: its file contract (``CONTRACT``) and the exit status, as
+    paragraphs wrapped to 80 columns (a new command adds its entry to CONTRACT)."""
+    import textwrap
+
+    paragraphs = [CONTRACT[name]] + ([] if name == "doctor" else [_EXIT])
+    return "\n\n".join(textwrap.fill(p, 80) for p in paragraphs)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     from .files import exit_on_sigterm
 
     exit_on_sigterm()  # SIGTERM cleans up like Ctrl-C: exit 143, no partial file (data/README.md)
     args = build_parser().parse_args(argv)
-    try:
-        if args.command == "simulate":
-            return _simulate(args)
-        if args.command == "reproduce":
-            return _reproduce(args)
-        if args.command == "summary":
-            return _summary(args)
-        if args.command == "plan":
-            return _plan(args)
-        if args.command == "course":
-            return _course(args)
-        if args.command == "doctor":
-            return _doctor(args.lab_settings)
-        if args.command == "sweep":
-            from . import sweep
+    return run_command(lambda: _dispatch(args))
 
-            return sweep.main(args)
+
+def _dispatch(args: argparse.Namespace) -> int:
+    if args.command == "simulate":
+        return _simulate(args)
+    if args.command == "reproduce":
+        return _reproduce(args)
+    if args.command == "summary":
+        return _summary(args)
+    if args.command == "plan":
+        return _plan(args)
+    if args.command == "course":
+        return _course(args)
+    if args.command == "doctor":
+        return _doctor(args.lab_settings)
+    if args.command == "sweep":
+        from . import sweep
+
+        return sweep.main(args)
+    raise AssertionError(args.command)  # pragma: no cover -- argparse rejects the rest
+
+
+def run_command(work: Callable[[], int]) -> int:
+    """Run one command and turn what it raises into one line on stderr and its exit code
+    (module docstring). Every command line of the package (``study`` too) goes through here."""
+    from .files import describe_os_error, signal_exit
+
+    try:
+        return work()
     except DiscreteActionsError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
@@ -211,24 +316,47 @@ def main(argv: Sequence[str] | None = None) -> int:
         if e.code == 143:
             print("terminated", file=sys.stderr)
         raise
-    raise AssertionError(args.command)  # pragma: no cover -- argparse rejects the rest
+    except OSError as e:  # the machine, not the input: every path was checked before the work
+        print(f"error: {describe_os_error(e)}", file=sys.stderr)
+        return 1
+    except MemoryError:
+        print("error: out of memory (see README, 'Limits', for what each size needs)", file=sys.stderr)
+        return 1
+    except Exception as e:
+        code = signal_exit(e)  # numba wraps a Ctrl-C in a SystemError
+        if code is not None:
+            print("interrupted" if code == 130 else "terminated", file=sys.stderr)
+            return code
+        if os.environ.get(TRACEBACK_ENV) == "1":
+            raise
+        print(f"internal error: {type(e).__name__}: {_first_line(e)}; this is a bug: {REPORT} "
+              f"(set {TRACEBACK_ENV}=1 to see the traceback)", file=sys.stderr)  # fmt: skip
+        return 70
+
+
+def _first_line(e: BaseException) -> str:
+    text = str(e).strip().splitlines()
+    return (text[0] if text else "")[:300]
 
 
 def _simulate(args: argparse.Namespace) -> int:
-    from .checks import check_int
-    from .experiences import MAX_SEED, check_out_path, collect, save
+    from .checks import MAX_SEED
+    from .experiences import DURATION_RANGE, MAX_RUNS, check_out_path, check_plan, collect, save
     from .report import describe
 
+    names = {
+        "seed": "--seed", "n_wheels": "--wheels", "n_null": "--null", "n_open_space": "--open-space",
+        "param_range": "--param-range",
+    }  # fmt: skip
+    wheels = parse_int("--wheels", args.wheels, 0, MAX_RUNS)
+    null = parse_int("--null", args.null, 0, MAX_RUNS)
+    open_space = parse_int("--open-space", args.open_space, 0, MAX_RUNS)
+    seed = parse_int("--seed", args.seed, 0, MAX_SEED)
+    param_range = _param_range(args.param_range)
+    check_plan(seed, wheels, null, open_space, param_range, DURATION_RANGE, names)  # the ranges, with the flags
     out = check_out_path(args.out, "--out")  # before the simulation, not after it
-    check_int("--seed", args.seed, 0, MAX_SEED)  # the file stores it as int64
     t0 = time.perf_counter()
-    es = collect(
-        seed=args.seed,
-        n_wheels=args.wheels,
-        n_null=args.null,
-        n_open_space=args.open_space,
-        param_range=args.param_range,
-    )
+    es = collect(seed=seed, n_wheels=wheels, n_null=null, n_open_space=open_space, param_range=param_range)
     save(es, out)
     print(describe(es))
     print(f"wrote {out} in {time.perf_counter() - t0:.1f} s")
@@ -249,27 +377,29 @@ def _summary(args: argparse.Namespace) -> int:
 
 
 def _plan(args: argparse.Namespace) -> int:
-
-    import matplotlib
-
-    matplotlib.use("Agg")
-
     from . import planning
-    from .checks import check_float, check_int
-    from .files import check_out_dir
+    from .checks import MAX_SEED
+    from .config import Config
+    from .files import check_out_dir, check_own_set
     from .pipeline import Pipeline
 
-    trials = check_int("--trials", args.trials, 1, 10_000)
+    trials = parse_int("--trials", args.trials, 1, MAX_TRIALS)
+    seed = parse_int("--seed", args.seed, 0, MAX_SEED)
     limit = planning.TIME_LIMIT
     if args.time_limit is not None:
-        limit = check_float("--time-limit", args.time_limit, 1.0, 3600.0)
+        limit = parse_float("--time-limit", args.time_limit, 1.0, 3600.0)
     out = check_out_dir(args.out, "--out")  # before the trials, not after them
+    check_own_set(out, "plan")  # reproduce's results are never replaced by plan's
+    if (out / "sweep.json").exists():
+        raise DiscreteActionsError(f"--out {args.out!r} holds a sweep (sweep.json); choose another folder")
     t0 = time.perf_counter()
     pipe = Pipeline(_data(args.data))
+    pipe.check(Config())  # the data fit the method's defaults, before the trials
+    _agg()
     learned = planning.learned_models(pipe)
-    tasks = planning.tasks(trials, args.seed)
+    tasks = planning.tasks(trials, seed)
     results = planning.evaluate(planning.action_sets(learned), tasks, time_limit=limit)
-    planning.write(out, learned, tasks, results, seed=args.seed, time_limit=limit, data=args.data or "shipped")
+    planning.write(out, learned, tasks, results, seed=seed, time_limit=limit, data=args.data or "shipped")
     print("learned action models:")
     for m in learned:
         print(f"  {m}")
@@ -301,13 +431,16 @@ def _doctor(lab_settings: bool) -> int:
     return 1 if bad else 0
 
 
-def _reproduce(args: argparse.Namespace) -> int:
+def _agg() -> None:
+    """matplotlib without a display, imported only after every check (its import may print
+    warnings of its own, e.g. about an unwritable config folder, which no error line should follow)."""
     import matplotlib
 
     matplotlib.use("Agg")
 
-    from . import report
-    from .files import check_out_dir
+
+def _reproduce(args: argparse.Namespace) -> int:
+    from .files import check_out_dir, check_own_set
     from .pipeline import Pipeline
 
     methods = _methods(args)  # a flag conflict is an error before any work
@@ -315,18 +448,25 @@ def _reproduce(args: argparse.Namespace) -> int:
     out = check_out_dir(args.out, "--out")  # before the work, not after it
     if (out / "sweep.json").exists():  # a sweep's folder: its files are never mixed with a result set
         raise DiscreteActionsError(f"--out {args.out!r} holds a sweep (sweep.json); choose another folder")
+    check_own_set(out, "reproduce")  # plan's results are never replaced by reproduce's
     t0 = time.perf_counter()
     es = _data(args.data)
     pipe = Pipeline(es)
     data = args.data or "shipped"
+    # --test/--screen alone keep their values; a named method brings its own.
+    configs = {m: cfg if args.method is None and len(methods) == 1 else cfg.replace(method=m) for m in methods}
+    for c in configs.values():
+        pipe.check(c, FLAGS)  # what needs the data (--L, --M, --k against it), before the clustering
+    _agg()
+    from . import report
+
     if len(methods) == 1:
-        # --test/--screen alone keep their values; a named method brings its own.
-        result = pipe.run(cfg if args.method is None else cfg.replace(method=methods[0]))
+        result = pipe.run(configs[methods[0]])
         report.write(result, es, out, data=data)
         print(report.summary_markdown(result, es))
         wrote = f"{out}/actions.json, figure1.png, figure2.png, summary.md"
     else:
-        results = {m: pipe.run(cfg.replace(method=m)) for m in methods}
+        results = {m: pipe.run(c) for m, c in configs.items()}
         report.write_both(results, es, out, data=data)
         print(report.both_markdown(results, es))
         wrote = (

@@ -10,7 +10,9 @@ The file contract (data/README.md, "The file contract"):
   folder) deletes it once its writer is gone. Readers ignore such names (``is_leftover``).
 - ``write_set`` writes several files as one set: all of them are written to temporary names
   first, then, under a lock, the old manifest is removed, the files are renamed into place and
-  a manifest naming the set and each file's sha256 is written last. ``is_complete`` and
+  a manifest naming the set and each file's sha256 is written last. A manifest may name
+  ``parts``: sets in subfolders (by their set id) that belong with it, so that a set of sets
+  (``reproduce --method both``) is complete only when every part is the one it names. ``is_complete`` and
   ``read_set`` treat a folder whose files do not match its manifest as incomplete. Two writers
   at once: the last complete set wins, never a mix; a run that fails before the renames
   leaves the older set whole.
@@ -18,7 +20,10 @@ The file contract (data/README.md, "The file contract"):
   folder writable, a file not a folder) before any computation, in one line naming the flag.
 - ``exit_on_sigterm`` makes SIGTERM a clean exit (143) that runs every cleanup, as Ctrl-C does.
 - ``fault`` is a test hook: ``DISCRETE_ACTIONS_FAULT=STAGE:ACTION`` pauses, raises or kills the
-  process at a named stage, so that the tests can interrupt a write at a known point.
+  process at a named stage, or has it signal itself half a second later (inside the compiled
+  clustering), so that the tests can interrupt a write or a computation at a known point.
+- ``signal_exit`` finds the Ctrl-C or SIGTERM inside an exception that wraps it (numba's
+  ``SystemError: ... returned a result with an exception set``), so the CLI exits 130 or 143.
 
 The notebooks and the shipped experience set live in the repository's ``notebooks/`` and
 ``data/``; a wheel carries them as ``discrete_actions._notebooks`` and ``discrete_actions._data``
@@ -47,7 +52,8 @@ from .checks import DiscreteActionsError
 # A temporary file of ``atomic_write``: ".NAME.PID.RANDOM.tmp".
 _LEFTOVER = re.compile(r"^\.(?P<name>.+)\.(?P<pid>[0-9]+)\.(?P<rand>[0-9a-f]{8})\.tmp$")
 SET_SCHEMA = "discrete-actions/set/1"
-FAULT_ENV = "DISCRETE_ACTIONS_FAULT"  # test hook: STAGE:pause, STAGE:raise or STAGE:kill
+FAULT_ENV = "DISCRETE_ACTIONS_FAULT"  # test hook: STAGE:pause|raise|kill|interrupt|terminate
+FAULT_DELAY = 0.5  # s: ``interrupt`` and ``terminate`` signal the process this long after the stage
 _NAME_MAX = 255  # bytes in one path component (Linux, macOS)
 _TMP_OVERHEAD = len(".") + len(".4194304.") + 8 + len(".tmp")  # what the temporary name adds
 
@@ -58,7 +64,10 @@ def fault(stage: str) -> None:
 
     ``pause`` prints ``fault: paused at STAGE`` on stderr and waits for a signal (a test then
     sends SIGINT, SIGTERM or SIGKILL); ``raise`` raises OSError (a failure halfway); ``kill``
-    sends the process SIGKILL. Unset (always, outside the tests), it does nothing.
+    sends the process SIGKILL; ``interrupt`` and ``terminate`` print ``fault: signal at STAGE``
+    and send the process SIGINT or SIGTERM ``FAULT_DELAY`` seconds later from a thread, while
+    the main thread goes on (into compiled code: the clustering). Unset (always, outside the
+    tests), it does nothing.
     """
     value = os.environ.get(FAULT_ENV)
     if not value:
@@ -68,19 +77,51 @@ def fault(stage: str) -> None:
         return
     if action == "pause":
         print(f"fault: paused at {stage}", file=sys.stderr, flush=True)
-        while True:
-            time.sleep(3600)
+        # Until a signal: its handler raises here, or, where ``_signals_deferred`` holds it back
+        # (a set's renames), the pause ends once it is pending and the write goes on.
+        while not _HELD:
+            time.sleep(0.05)
     elif action == "raise":
         raise OSError(f"fault injected at {stage} ({FAULT_ENV})")
     elif action == "kill":
         os.kill(os.getpid(), signal.SIGKILL)
+    elif action in ("interrupt", "terminate"):
+        import threading
+
+        sig = signal.SIGINT if action == "interrupt" else signal.SIGTERM
+        print(f"fault: signal at {stage}", file=sys.stderr, flush=True)
+        timer = threading.Timer(FAULT_DELAY, os.kill, (os.getpid(), sig))
+        timer.daemon = True
+        timer.start()
     else:
-        raise DiscreteActionsError(f"{FAULT_ENV} must be STAGE:pause, STAGE:raise or STAGE:kill, got {value!r}")
+        raise DiscreteActionsError(
+            f"{FAULT_ENV} must be STAGE:pause, STAGE:raise, STAGE:kill, STAGE:interrupt or STAGE:terminate, "
+            f"got {value!r}"
+        )
 
 
 # -- signals ----------------------------------------------------------------------------------
 def _terminate(signum: int, frame: object) -> None:
     raise SystemExit(128 + signum)
+
+
+def signal_exit(e: BaseException) -> int | None:
+    """The exit code of the signal behind ``e`` (130 for Ctrl-C, 128 + n for a signal that
+    ``exit_on_sigterm`` turned into SystemExit), or None if no signal is behind it.
+
+    Compiled code (numba) that is interrupted returns with the KeyboardInterrupt set, and
+    numba raises ``SystemError: ... returned a result with an exception set`` from it: the
+    signal is the exception's cause (or context)."""
+    seen: set[int] = set()
+    cur: BaseException | None = e
+    while cur is not None and id(cur) not in seen:
+        seen.add(id(cur))
+        if isinstance(cur, KeyboardInterrupt):
+            return 128 + signal.SIGINT
+        if isinstance(cur, SystemExit) and isinstance(cur.code, int) and cur.code > 128:
+            return cur.code
+        cur = cur.__cause__ or cur.__context__
+    return None
 
 
 def exit_on_sigterm() -> None:
@@ -200,6 +241,18 @@ def _why(e: OSError) -> str:
     return e.strerror or type(e).__name__
 
 
+def describe_os_error(e: OSError) -> str:
+    """An OSError as one line: what failed, on which path, and why (the command line's
+    message for a write that fails after the checks, e.g. a full disk)."""
+    where = " and ".join(repr(_short(str(f))) for f in (e.filename, e.filename2) if f is not None)
+    why = _why(e)
+    if e.errno == errno.ENOSPC:
+        why = "no space left on the device"
+    elif e.errno == errno.EDQUOT:
+        why = "disk quota exceeded"
+    return f"cannot write {where}: {why}" if where else f"{why} ({type(e).__name__})"
+
+
 def _probe(folder: Path, flag: str, value: str, name: str = "probe") -> None:
     """Write and delete a temporary file in ``folder``: the one sure test that it is writable
     (root may write in a read-only folder, nobody in /proc)."""
@@ -308,6 +361,34 @@ def _check_set_name(name: object, manifest_name: str) -> str:
     return name
 
 
+_HELD: list[int] = []  # the signals ``_signals_deferred`` is holding back, in order
+
+
+@contextlib.contextmanager
+def _signals_deferred() -> Iterator[None]:
+    """Hold Ctrl-C and SIGTERM back while a set's files are renamed into place, so that a
+    signal there lands after the manifest: the set then appears whole, and the process exits
+    (130, 143) right after. Python runs signal handlers in the main thread only, so this swaps
+    them there (blocking the signal would not do: another thread, numba's or BLAS's, would take
+    it); elsewhere nothing is held back."""
+    import threading
+
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    held = (signal.SIGINT, signal.SIGTERM)
+    old = {s: signal.signal(s, lambda signum, frame: _HELD.append(signum)) for s in held}
+    try:
+        yield
+    finally:
+        for s, handler in old.items():
+            signal.signal(s, handler)
+        if _HELD:
+            signum = _HELD[0]
+            _HELD.clear()
+            signal.raise_signal(signum)  # handled now, by the handler it was meant for
+
+
 @contextlib.contextmanager
 def _lock(folder: Path, manifest_name: str) -> Iterator[None]:
     """An exclusive lock on the folder's set (released when the process dies, even by SIGKILL)."""
@@ -341,6 +422,18 @@ def read_manifest(folder: str | os.PathLike, manifest_name: str = "MANIFEST.json
     return doc
 
 
+def check_own_set(folder: str | os.PathLike, command: str, flag: str = "--out") -> None:
+    """Refuse a folder whose set another command wrote (``reproduce --out`` over ``plan``'s
+    results): replacing that set would delete the other command's files. Call it before the work."""
+    doc = read_manifest(folder)
+    other = None if doc is None else doc.get("command")
+    if other is not None and other != command:
+        raise DiscreteActionsError(
+            f"{flag} {_short(os.fspath(folder))!r} holds the results of {other!r} (MANIFEST.json); "
+            f"{command} would replace them: choose another folder"
+        )
+
+
 def is_plain(name: str, manifest_name: str = "MANIFEST.json") -> bool:
     """Is ``name`` a file name a set may hold (no folder, not hidden, not the manifest)?"""
     try:
@@ -367,6 +460,15 @@ def read_set(folder: str | os.PathLike, manifest_name: str = "MANIFEST.json") ->
         if not ok:
             raise DiscreteActionsError(
                 f"{str(folder)!r} holds an incomplete set: {name} is missing or does not match {manifest_name}"
+            )
+    parts = doc.get("parts", {})  # sets in subfolders that belong with this one (reproduce --method both)
+    if not isinstance(parts, dict):
+        raise DiscreteActionsError(f"{str(folder)!r}: {manifest_name} has malformed parts")
+    for name, set_id in parts.items():
+        part = read_manifest(folder / name, manifest_name) if is_plain(name, manifest_name) else None
+        if part is None or part["set"] != set_id or not is_complete(folder / name, manifest_name):
+            raise DiscreteActionsError(
+                f"{str(folder)!r} holds an incomplete set: its part {name}/ is not the complete set it names"
             )
     return doc
 
@@ -395,7 +497,8 @@ def write_set(
     the package did not write), and the manifest (``{"schema", "set", "files": {name:
     sha256}}`` and ``info``) is written last, atomically. A failure before the renames leaves
     the older set whole; one during them (SIGKILL) leaves files that do not match any
-    manifest, which ``is_complete`` reports as incomplete. Concurrent writers take turns at the
+    manifest, which ``is_complete`` reports as incomplete (Ctrl-C and SIGTERM are held back
+    during the renames, so they never do that). Concurrent writers take turns at the
     renames, so the last complete set wins and sets never mix. ``folder`` is created if needed;
     a target that is a folder is an error before anything is written.
     """
@@ -423,7 +526,7 @@ def write_set(
             digests[name] = _sha256(tmp)
             fault("set-staged")
         doc = dict(info or {}) | {"schema": SET_SCHEMA, "set": secrets.token_hex(8), "files": digests}
-        with _lock(folder, manifest_name):
+        with _lock(folder, manifest_name), _signals_deferred():
             old = read_manifest(folder, manifest_name)
             with contextlib.suppress(FileNotFoundError):
                 os.unlink(folder / manifest_name)

@@ -39,9 +39,7 @@ def test_simulate_param_range_draws_from_it_and_the_grid_follows(tmp_path, capsy
 )
 def test_simulate_param_range_bad_input_is_one_line_naming_the_option(tmp_path, capsys, value, needle):
     out = tmp_path / "e.npz"
-    with pytest.raises(SystemExit) as e:
-        main(["simulate", f"--param-range={value}", "--out", str(out)])
-    assert e.value.code == 2
+    assert main(["simulate", f"--param-range={value}", "--out", str(out)]) == 2  # bad input
     err = capsys.readouterr().err.strip().splitlines()[-1]
     assert "--param-range" in err and needle in err and repr(value) in err
     assert not out.exists()
