@@ -17,6 +17,13 @@ pen's walls but not the objects in it: where a step stalls, it marks a bump just
 robot and plans around it from then on. It localises with the simulator's pose (a real robot
 would need a localisation system: dead reckoning drifts, notebook 01).
 
+With learned **preconditions** (``preconditions.py``; notebook 11) the planner also holds a map
+of the walls and the immovable boxes (``SonarMap``, not the movable discs): before expanding an
+action A* checks its precondition against the sonar the map predicts there (ray casting, as
+the robot's sonar), and before executing a step the robot checks it against its real sonar,
+marking a bump ahead and replanning when it fails. ``box_tasks`` places a box between start and
+goal; ``Trial.bumps`` counts the simulator's contacts (their onsets), not the stall rule's.
+
 The comparisons: ``handcoded`` actions (forward, back, turn left, turn right) whose effects
 come from the kinematics, planned the same way; and ``random`` wheel commands, the robot with
 no actions at all.
@@ -49,6 +56,7 @@ TIME_LIMIT = 60.0  # s of robot time per trial
 # half the step's predicted reach, whichever is more, or that turned REPLAN_TURN differently.
 REPLAN_OFF = 0.05
 REPLAN_TURN = math.radians(25)
+BUMP_GAP = 0.5  # s clear of contact before a new contact counts as a new bump
 HANDCODED = (("forward", 150.0, 150.0), ("back", -100.0, -100.0), ("turn left", 100.0, -100.0),
              ("turn right", -100.0, 100.0))  # fmt: skip
 
@@ -175,9 +183,14 @@ def plan(
     world: World,
     step: float = STEP,
     max_expansions: int = 50_000,
+    preconditions=None,
+    sonar_map: SonarMap | None = None,
 ) -> list[int] | None:
     """A* over sequences of actions held ``step`` s each: the fastest predicted way into the goal
-    disc that keeps clear of the walls and of the world's bumps, as action indices, or None."""
+    disc that keeps clear of the walls and of the world's bumps, as action indices, or None.
+    With ``preconditions`` (one per model, each with ``allows(sonar)``) and a ``sonar_map``, an
+    action is expanded from a node only where its precondition holds for the map's sonar there."""
+    check = preconditions is not None and sonar_map is not None
     speeds = [abs(m.effect[0]) / 1000.0 for m in models]
     vmax = max(speeds, default=0.0)
     if vmax <= 0:
@@ -203,7 +216,10 @@ def plan(
     while frontier and tick < max_expansions:
         _, _, g, (x, y, th), path = heapq.heappop(frontier)
         c, s = math.cos(th), math.sin(th)
+        sonar = sonar_map.sonar((x, y, th)) if check else None  # type: ignore[union-attr]
         for i, (mx, my, ex, ey, eth) in enumerate(moves):
+            if sonar is not None and not preconditions[i].allows(sonar):  # type: ignore[index]
+                continue
             xm, ym = x + c * mx - s * my, y + s * mx + c * my
             xe, ye = x + c * ex - s * ey, y + s * ex + c * ey
             if not (world.inside(xm, ym) and world.inside(xe, ye)):
@@ -230,14 +246,25 @@ class Trial:
     time: float  # s of robot time until the goal was reached (or the limit)
     replans: int
     path: np.ndarray = field(repr=False)  # (n, 3) true poses, every 10 ms
+    bumps: int = 0  # contacts begun (the simulator's) after BUMP_GAP s without one
 
 
-def _drive(sim: Simulator, r: float, l: float, seconds: float, goal, radius, poses) -> bool:  # noqa: E741
-    """Hold (r, l) for ``seconds``; True as soon as the robot's centre is inside the goal disc."""
+def _drive(sim: Simulator, r: float, l: float, seconds: float, goal, radius, poses, touch=None) -> bool:  # noqa: E741
+    """Hold (r, l) for ``seconds``; True as soon as the robot's centre is inside the goal disc.
+    ``touch`` (a list [bumps, ticks since the last contact]) counts the bumps (``BUMP_GAP``)."""
     for _ in range(int(round(seconds / DT))):
         sim.step(r, l)
         x, y, th = sim.pose
         poses.append((x, y, th))
+        if touch is not None:
+            # A bump: contact after at least BUMP_GAP s without (a slide along a box that
+            # flickers in and out of contact is one bump, not fifty).
+            if sim.contact:
+                if touch[1] >= BUMP_GAP / DT:
+                    touch[0] += 1
+                touch[1] = 0
+            else:
+                touch[1] += 1
         if math.hypot(x - goal[0], y - goal[1]) <= radius:
             return True
     return False
@@ -252,8 +279,14 @@ def run_trial(
     step: float = STEP,
     time_limit: float = TIME_LIMIT,
     seed: Seed = 0,
+    preconditions=None,
+    sonar_map: SonarMap | None = None,
 ) -> Trial:
-    """Drive ``sim`` from where it stands to the goal disc with ``action_set``."""
+    """Drive ``sim`` from where it stands to the goal disc with ``action_set``; with
+    ``preconditions`` and ``sonar_map`` (module docstring) A* checks them, and each step is
+    checked against the real sonar before it runs."""
+    if preconditions is not None and len(preconditions) != len(models):
+        raise DiscreteActionsError(f"preconditions must be one per model ({len(models)}), got {len(preconditions)}")
     action_set = check_choice("action_set", action_set, ACTION_SETS)
     world = World(sim.pen.size)
     check_goal(goal, radius, world)
@@ -264,23 +297,37 @@ def run_trial(
     t, replans = 0.0, 0
     queue: list[int] = []  # the plan's action indices still to drive
     half = sim.robot.length / 2
+    touch = [0, int(BUMP_GAP / DT)]  # [bumps, ticks since the last contact]
+    refused = 0  # steps the real sonar refused in a row
     while t < time_limit - 1e-9:
         pose = tuple(sim.pose)
         if action_set == "random":
             r, l = rng.uniform(*PARAM_RANGE, 2)  # noqa: E741 -- the range the robot explored
-            if _drive(sim, r, l, step, goal, radius, poses):
-                return Trial(True, len(poses) * DT, 0, np.array(poses))
+            if _drive(sim, r, l, step, goal, radius, poses, touch):
+                return Trial(True, len(poses) * DT, 0, np.array(poses), touch[0])
             t += step
             continue
         if not queue:
-            queue = plan(models, pose, goal, radius, world, step) or []
+            queue = plan(models, pose, goal, radius, world, step, preconditions=preconditions, sonar_map=sonar_map) or []
             replans += 1
             if not queue:  # no way found: take the greedy step and try again from there
-                queue = [min(range(len(models)), key=lambda i: math.dist(predict(pose, models[i], step)[:2], goal))]
+                allowed = [i for i in range(len(models)) if preconditions is None or preconditions[i].allows(sim.sonar)]
+                queue = [min(allowed or range(len(models)),
+                             key=lambda i: math.dist(predict(pose, models[i], step)[:2], goal))]  # fmt: skip
         i = queue.pop(0)
         m = models[i]
-        if _drive(sim, *m.command, step, goal, radius, poses):
-            return Trial(True, len(poses) * DT, replans, np.array(poses))
+        if preconditions is not None and refused < 3 and not preconditions[i].allows(sim.sonar):
+            # The real sonar says the step would be blocked (a disc the map does not hold, or
+            # the map's prediction off): mark it ahead, as a stall would, and replan.
+            ahead = math.copysign(half + 0.15, m.effect[0])
+            x, y, th = pose
+            world = world.with_bump(x + ahead * math.cos(th), y + ahead * math.sin(th))
+            queue = []
+            refused += 1
+            continue
+        refused = 0
+        if _drive(sim, *m.command, step, goal, radius, poses, touch):
+            return Trial(True, len(poses) * DT, replans, np.array(poses), touch[0])
         t += step
         expected = predict(pose, m, step)
         actual = tuple(sim.pose)
@@ -297,7 +344,7 @@ def run_trial(
                 x, y, th = actual
                 world = world.with_bump(x + ahead * math.cos(th), y + ahead * math.sin(th))
             queue = []
-    return Trial(False, time_limit, replans, np.array(poses))
+    return Trial(False, time_limit, replans, np.array(poses), touch[0])
 
 
 def check_goal(goal: tuple[float, float], radius: float, world: World) -> None:
@@ -375,6 +422,7 @@ def summary(results: dict[str, list[Trial]]) -> dict[str, dict]:
             "mean_time_to_goal": float(np.mean([t.time for t in ok])) if ok else None,
             "trials": len(trials),
             "mean_replans": float(np.mean([t.replans for t in trials])),
+            "mean_bumps": float(np.mean([t.bumps for t in trials])),
         }
     return out
 
@@ -448,3 +496,126 @@ def write(
     }
     plt.close(fig)
     return write_set(out, files, info={"command": "plan", "data": data})
+
+
+# -- planning with preconditions (notebook 11) --------------------------------------------------
+class SonarMap:
+    """The planner's map of pen ``seed``: its walls and its immovable boxes (not the movable
+    discs), and the sonar the robot would read at a pose there, by casting the robot's rays
+    (``RobotSpec``'s headings, from its body's edge, as ``Simulator`` does; no noise)."""
+
+    def __init__(self, seed: int, pen: PenSpec | None = None, robot: RobotSpec | None = None) -> None:
+        import pymunk
+
+        from .world import CAT_WALL
+
+        sim = Simulator(seed=seed, pen=pen or PenSpec(), robot=robot or RobotSpec())
+        self.seed, self.size, self.robot = sim.seed, sim.pen.size, sim.robot
+        space = pymunk.Space()
+        s = self.size
+        corners = [(0.0, 0.0), (s, 0.0), (s, s), (0.0, s)]
+        for a, b in zip(corners, corners[1:] + corners[:1]):
+            space.add(pymunk.Segment(space.static_body, a, b, 0.02))
+        self.boxes: list[list[tuple[float, float]]] = []
+        for body in sim.objects[sim.pen.n_light :]:
+            for shape in body.shapes:
+                verts = [tuple(body.local_to_world(v)) for v in shape.get_vertices()]  # type: ignore[attr-defined]
+                space.add(pymunk.Poly(space.static_body, verts))
+                self.boxes.append([(float(x), float(y)) for x, y in verts])
+        for shape in space.shapes:
+            shape.filter = pymunk.ShapeFilter(categories=CAT_WALL)
+        self.space = space
+        spec = self.robot
+        self._headings = [math.radians(h) for h in spec.sonar_headings_deg]
+        hl, hw = spec.length / 2, spec.width / 2
+        self._edge = [min(hl / max(abs(math.cos(a)), 1e-9), hw / max(abs(math.sin(a)), 1e-9)) for a in self._headings]
+
+    def sonar(self, pose: tuple[float, float, float]) -> tuple[float, ...]:
+        """The seven ranges (m) the map predicts at ``pose`` (x, y, theta)."""
+        x, y, th = pose
+        rmax, rmin = self.robot.sonar_max_range, self.robot.sonar_min_range
+        out = []
+        query = self.space.segment_query_first
+        everything = _ALL
+        for a, e in zip(self._headings, self._edge):
+            c, s = math.cos(th + a), math.sin(th + a)
+            hit = query((x + e * c, y + e * s), (x + (e + rmax) * c, y + (e + rmax) * s), 0.0, everything)
+            out.append(max(rmin, rmax if hit is None else hit.alpha * rmax))
+        return tuple(out)
+
+
+def _all_filter():
+    import pymunk
+
+    return pymunk.ShapeFilter()
+
+
+_ALL = _all_filter()
+
+
+def box_tasks(n: int, seed: Seed = 0, radius: float = GOAL_RADIUS, attempts: int = 2000) -> list[Task]:
+    """``n`` tasks with an immovable box between start and goal: in a pen layout of its own,
+    one of its boxes is picked, the start is 0.8-1.4 m before it facing it (within 20 deg) and
+    the goal 0.8-1.4 m beyond it on the same line (both free, the goal's disc clear of every object)."""
+    n = check_int("trials", n, 1, 10_000)
+    rng = check_random_state(seed)
+    out: list[Task] = []
+    while len(out) < n:
+        sim = Simulator(seed=int(rng.integers(0, 2**31)))
+        margin = World(sim.pen.size).margin + radius
+        boxes = sim.objects[sim.pen.n_light :]
+        for _ in range(attempts // 10):
+            body = boxes[int(rng.integers(len(boxes)))]
+            bx, by = (float(v) for v in body.position)
+            u = float(rng.uniform(-math.pi, math.pi))
+            d0, d1 = (float(v) for v in rng.uniform(0.8, 1.4, 2))
+            sx, sy = bx - d0 * math.cos(u), by - d0 * math.sin(u)
+            gx, gy = bx + d1 * math.cos(u), by + d1 * math.sin(u)
+            if not all(margin <= v <= sim.pen.size - margin for v in (gx, gy)):
+                continue
+            if not all(0.45 <= v <= sim.pen.size - 0.45 for v in (sx, sy)):
+                continue
+            if any(math.dist((gx, gy), b.position) <= radius + 0.35 for b in sim.objects):
+                continue
+            th = u + float(rng.uniform(-math.radians(20), math.radians(20)))
+            sim.place(sx, sy, th)
+            if sim.is_free():
+                out.append(Task(sim.seed, (sx, sy, th), (gx, gy)))
+                break
+    return out
+
+
+def evaluate_preconditions(
+    models: list[ActionModel],
+    preconditions,
+    trials: list[Task],
+    radius: float = GOAL_RADIUS,
+    step: float = STEP,
+    time_limit: float = TIME_LIMIT,
+) -> dict[str, list[Trial]]:
+    """The same planner on the same ``trials`` without and with ``preconditions`` (one per
+    model): ``{"without": [...], "with": [...]}``."""
+    if not models:
+        raise DiscreteActionsError("the action set is empty: no actions to plan with")
+    out: dict[str, list[Trial]] = {"without": [], "with": []}
+    for k, task in enumerate(trials):
+        for name, pre in (("without", None), ("with", preconditions)):
+            sim = Simulator(seed=task.seed)
+            sim.place(*task.start)
+            smap = SonarMap(task.seed) if pre is not None else None
+            trial = run_trial(sim, "learned", models, task.goal, radius, step, time_limit, seed=k,
+                              preconditions=pre, sonar_map=smap)  # fmt: skip
+            out[name].append(trial)
+    return out
+
+
+def comparison_text(table: dict[str, dict]) -> str:
+    """``summary``'s table with bumps, one line per planner."""
+    lines = []
+    for name, row in table.items():
+        mean = "-" if row["mean_time_to_goal"] is None else f"{row['mean_time_to_goal']:.1f} s"
+        lines.append(
+            f"{name:18s} reached {row['success_rate']:4.0%} of goals, mean time {mean:>7s}, "
+            f"{row['mean_bumps']:.2f} bumps per trial, {row['mean_replans']:.1f} plans per task"
+        )
+    return "\n".join(lines)

@@ -1,0 +1,294 @@
+"""Beyond the paper: practise the learned actions, and label what each practice run did.
+
+The paper's section 4 names the next step after discrete actions: their preconditions (when
+does an action have the outcome it usually has?). To learn them the robot needs experience of
+each action in many contexts. Here it **practises**: each action's command (its model's
+``command``, the centre of its best cell, ``planning.models_from_result``) is held for
+``duration`` seconds from start poses drawn from ``START_DISTRIBUTION``, in several pen layouts
+(simulator seeds). Each run is recorded in the schema-2 format (``experiences.record``), so
+its context (``start_sonar``, the ranges before the first tick) and its truth (``contact``,
+``pose``) travel with it.
+
+Each run is then labelled twice (``label_runs``):
+
+- by the **majority centroid** of its windows, tokenised with the learned alphabet (what the
+  robot's own sensors say happened, paper 2.2);
+- by whether it was **blocked** (``is_blocked``): it touched something for more than
+  ``BLOCKED_CONTACT`` of its ticks, or it covered less than ``BLOCKED_FRACTION`` of the
+  distance (or, for a turn on the spot, of the turn) its model predicts. The truth decides
+  this, as an observer would; the robot's context (its sonar) is what the precondition learns
+  from (``preconditions.py``).
+
+So "forward-left, then blocked" differs from "forward-left". A ``Practice`` saves as an
+experience set whose ``meta["practice"]`` holds the models and the labels.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .checks import DiscreteActionsError, Seed, check_float, check_int, check_random_state
+from .controllers import Wheels
+from .experiences import ExperienceSet, Recording, load, record, save
+from .planning import ActionModel
+from .robot import DT, Simulator
+
+# The start-pose distribution (the one home of its numbers; docs in START_DISTRIBUTION).
+NEAR_FRACTION = 0.5  # of the runs start near a wall or a box, facing it
+NEAR_GAP = (0.0, 0.5)  # m, uniform gap between the robot's front and the wall or box
+NEAR_JITTER = math.radians(45.0)  # heading within +-45 deg of straight at it
+START_DISTRIBUTION = (
+    f"with probability {NEAR_FRACTION:g} near an obstacle: a wall (probability 1/2; a uniform point along one "
+    f"of the four walls) or a heavy box (1/2; uniform among the pen's boxes, approached from a uniform "
+    f"direction), the robot facing it within +-{math.degrees(NEAR_JITTER):g} deg (uniform), its front a "
+    f"uniform {NEAR_GAP[0]:g}-{NEAR_GAP[1]:g} m from it; otherwise a uniform free pose of the whole pen "
+    f"(Simulator.free_pose); any pose that overlaps something is redrawn"
+)
+DURATION = 2.0  # s each practice run holds its command (two planning steps)
+DURATION_RANGE = (1.0, 20.0)  # s
+LAYOUTS = 8  # pen layouts practised in
+# The blocked rule (is_blocked).
+BLOCKED_CONTACT = 0.5  # of the ticks in contact
+BLOCKED_FRACTION = 0.5  # of the predicted distance (or turn) covered
+MIN_REACH = 0.05  # m: a model predicting less than this over the run is a turn or still
+MIN_TURN = math.radians(10.0)  # a model predicting less than this turn and reach is still
+OUTCOMES = ("moves", "blocked")
+
+
+@dataclass(frozen=True, eq=False)
+class Practice:
+    """Practice runs of ``models``: run i held ``models[action[i]].command`` for the run's
+    length; ``centroid[i]`` is its windows' majority centroid (-1: not tokenised), ``blocked[i]``
+    whether it was blocked (``is_blocked``). ``runs`` is the schema-2 experience set."""
+
+    runs: ExperienceSet
+    models: tuple[ActionModel, ...]
+    action: np.ndarray  # (n,) int
+    centroid: np.ndarray  # (n,) int
+    blocked: np.ndarray  # (n,) bool
+
+    @property
+    def n(self) -> int:
+        return self.runs.n
+
+    @property
+    def layout(self) -> np.ndarray:
+        """(n,) the pen layout (simulator seed) of each run."""
+        assert self.runs.pen_seed is not None  # schema 2: practice records its truth
+        return self.runs.pen_seed
+
+    @property
+    def context(self) -> np.ndarray:
+        """(n, 7) the sonar ranges (m) at each run's start: what the precondition reads."""
+        assert self.runs.start_sonar is not None
+        return self.runs.start_sonar
+
+    def outcome(self) -> np.ndarray:
+        """(n,) ``"moves"`` or ``"blocked"`` per run."""
+        return np.where(self.blocked, OUTCOMES[1], OUTCOMES[0])
+
+    def action_index(self, name: str) -> int:
+        names = [m.name for m in self.models]
+        if name not in names:
+            raise DiscreteActionsError(f"action must be one of {', '.join(names)}; got {name!r}")
+        return names.index(name)
+
+
+def start_pose(sim: Simulator, rng: np.random.Generator, attempts: int = 200) -> tuple[float, float, float]:
+    """A start pose drawn from ``START_DISTRIBUTION`` in ``sim``'s pen (the robot is not moved)."""
+    if rng.uniform() >= NEAR_FRACTION:
+        return sim.free_pose(rng)
+    s = sim.pen.size
+    half = sim.robot.length / 2
+    boxes = heavy_boxes(sim)
+    x0, y0, th0 = (float(v) for v in sim.pose)
+    try:
+        for _ in range(attempts):
+            gap = float(rng.uniform(*NEAR_GAP))
+            jitter = float(rng.uniform(-NEAR_JITTER, NEAR_JITTER))
+            if not boxes or rng.uniform() < 0.5:
+                wall = int(rng.integers(4))
+                t = float(rng.uniform(0.5, s - 0.5))
+                # Outward normal of each wall, and the robot's distance from it along its heading.
+                normal = (-math.pi / 2, 0.0, math.pi / 2, math.pi)[wall]  # bottom, right, top, left
+                th = normal + jitter
+                d = (half + gap) * math.cos(jitter) + sim.robot.width / 2 * abs(math.sin(jitter))
+                x, y = ((t, d), (s - d, t), (t, s - d), (d, t))[wall]
+            else:
+                bx, by, radius = boxes[int(rng.integers(len(boxes)))]
+                u = float(rng.uniform(-math.pi, math.pi))
+                d = radius + half + gap
+                x, y = bx - d * math.cos(u), by - d * math.sin(u)
+                th = u + jitter
+            if not (0.3 <= x <= s - 0.3 and 0.3 <= y <= s - 0.3):
+                continue
+            sim.place(x, y, th)
+            if sim.is_free():
+                return x, y, th
+    finally:
+        sim.place(x0, y0, th0)
+    return sim.free_pose(rng)
+
+
+def heavy_boxes(sim: Simulator) -> list[tuple[float, float, float]]:
+    """The pen's immovable boxes as (x, y, half diagonal in m)."""
+    out = []
+    for body in sim.objects[sim.pen.n_light :]:
+        w = max(math.dist((0, 0), tuple(v)) for shape in body.shapes for v in shape.get_vertices())  # type: ignore[attr-defined]
+        out.append((float(body.position[0]), float(body.position[1]), float(w)))
+    return out
+
+
+def is_blocked(rec_pose: np.ndarray, contact: np.ndarray, start: np.ndarray, model: ActionModel) -> bool:
+    """The blocked rule (module docstring): ``rec_pose`` (T, 3) the run's true poses,
+    ``contact`` (T,) its contact flags, ``start`` its start pose."""
+    seconds = len(rec_pose) * DT
+    if contact.mean() > BLOCKED_CONTACT:
+        return True
+    reach = abs(model.effect[0]) / 1000.0 * seconds
+    if reach >= MIN_REACH:
+        return math.dist(rec_pose[-1, :2], start[:2]) < BLOCKED_FRACTION * reach
+    turn = abs(math.radians(model.effect[1])) * seconds
+    if turn >= MIN_TURN:
+        turned = abs(float(np.unwrap(np.concatenate([[start[2]], rec_pose[:, 2]]))[-1] - start[2]))
+        return turned < BLOCKED_FRACTION * turn
+    return False
+
+
+def majority_centroids(es: ExperienceSet, alphabet, scaler) -> np.ndarray:
+    """(n,) each run's most frequent centroid among its windows (ties: the lowest index),
+    tokenised as the pipeline tokenises (``Pipeline.tokens``)."""
+    from . import alphabet as alph
+    from . import baselines
+    from . import lsequences as lseq
+
+    windows, owner = lseq.tile(es, scaler)
+    if isinstance(alphabet, baselines.FeatureModel):
+        labels = baselines.tokenize_features(windows, alphabet)
+    else:
+        labels = alph.tokenize(windows, alphabet)
+    k = int(alphabet.k)
+    counts = np.zeros((es.n, k), dtype=np.int64)
+    np.add.at(counts, (owner, labels), 1)
+    return counts.argmax(axis=1)
+
+
+def practise(
+    models: list[ActionModel] | tuple[ActionModel, ...],
+    runs: int,
+    duration: float = DURATION,
+    seed: Seed = 0,
+    layouts: int = LAYOUTS,
+    alphabet=None,
+    scaler=None,
+) -> Practice:
+    """``runs`` practice runs of every action in ``models`` (``runs`` per action), spread
+    evenly over ``layouts`` pen layouts, each from a start pose drawn from
+    ``START_DISTRIBUTION`` and held for ``duration`` s. With the learned ``alphabet`` and its
+    ``scaler`` (``Pipeline.run(cfg).alphabet``, ``Pipeline.sequences(cfg).scaler``) each run is
+    labelled with its majority centroid; without them the centroid is -1."""
+    models = tuple(models)
+    if not models:
+        raise DiscreteActionsError("models is empty: no actions to practise")
+    runs = check_int("runs", runs, 1, 100_000)
+    duration = check_float("duration", duration, *DURATION_RANGE)
+    layouts = check_int("layouts", layouts, 1, 1000)
+    rng = check_random_state(seed)
+    pen_seeds = [int(s) for s in rng.integers(0, 2**31, layouts)]
+    recordings: list[Recording] = []
+    action: list[int] = []
+    for j, pen_seed in enumerate(pen_seeds):
+        sim = Simulator(seed=pen_seed)
+        # Runs j, j + layouts, ... of each action are in layout j; actions interleave.
+        share = len(range(j, runs, layouts))
+        order = [i for _ in range(share) for i in range(len(models))]
+        for i in order:
+            sim.place(*start_pose(sim, rng))
+            recordings.append(record(sim, Wheels(*models[i].command), duration))
+            action.append(i)
+    params = np.array([models[i].command for i in action], dtype=np.float64)
+    es = ExperienceSet.from_recordings(
+        recordings, ["wheels"] * len(recordings), params, seed=0, meta={"duration_range": [duration, duration]}
+    )
+    act = np.array(action, dtype=np.int64)
+    blocked = np.array(
+        [is_blocked(r.pose, r.contact, r.start_pose, models[i]) for r, i in zip(recordings, action)], dtype=bool
+    )
+    if alphabet is not None and scaler is not None:
+        centroid = majority_centroids(es, alphabet, scaler)
+    else:
+        centroid = np.full(len(act), -1, dtype=np.int64)
+    return Practice(es, models, act, centroid, blocked)
+
+
+def summary_text(p: Practice) -> str:
+    """Per action: runs, the blocked share, and the most common majority centroids."""
+    lines = [f"{p.n} practice runs of {len(p.models)} actions in {len(np.unique(p.layout))} pen layouts"]
+    for i, m in enumerate(p.models):
+        mine = p.action == i
+        n = int(mine.sum())
+        if n == 0:
+            lines.append(f"  {m.name:22s} no runs")
+            continue
+        cents, counts = np.unique(p.centroid[mine], return_counts=True)
+        top = ", ".join(f"C{c} {k / n:.0%}" for c, k in sorted(zip(cents, counts), key=lambda t: -t[1])[:3] if c >= 0)
+        lines.append(f"  {m.name:22s} {n:4d} runs, blocked {p.blocked[mine].mean():4.0%}; majority centroid {top or '-'}")
+    return "\n".join(lines)
+
+
+# -- the file -------------------------------------------------------------------------------------
+def save_practice(p: Practice, path: str | os.PathLike) -> Path:
+    """Write ``p`` as one schema-2 experience set (atomically, ``experiences.save``), with the
+    models and labels in ``meta["practice"]`` and the start-pose distribution described."""
+    meta = dict(p.runs.meta)
+    meta["practice"] = {
+        "models": [asdict(m) for m in p.models],
+        "action": p.action.tolist(),
+        "centroid": p.centroid.tolist(),
+        "blocked": p.blocked.tolist(),
+        "start_distribution": START_DISTRIBUTION,
+        "blocked_rule": {"contact": BLOCKED_CONTACT, "fraction": BLOCKED_FRACTION, "min_reach": MIN_REACH},
+    }
+    from dataclasses import replace
+
+    return save(replace(p.runs, meta=meta), path)
+
+
+def load_practice(path: str | os.PathLike, name: str = "practice") -> Practice:
+    """Read a file ``save_practice`` wrote; a clear error naming ``name`` if it is not one."""
+    es = load(path)
+    doc = es.meta.get("practice")
+    where = f"{name} {str(path)!r}"
+    if not isinstance(doc, dict) or not all(k in doc for k in ("models", "action", "centroid", "blocked")):
+        raise DiscreteActionsError(f"{where} is an experience set without practice runs (no meta practice)")
+    try:
+        models = tuple(
+            ActionModel(
+                name=str(m["name"]),
+                command=(float(m["command"][0]), float(m["command"][1])),
+                effect=(float(m["effect"][0]), float(m["effect"][1])),
+                spread=(float(m["spread"][0]), float(m["spread"][1])),
+                centroid=int(m.get("centroid", -1)),
+                evidence=int(m.get("evidence", 0)),
+            )
+            for m in doc["models"]
+        )
+        action = np.asarray(doc["action"], dtype=np.int64)
+        centroid = np.asarray(doc["centroid"], dtype=np.int64)
+        blocked = np.asarray(doc["blocked"], dtype=bool)
+    except (KeyError, TypeError, ValueError, IndexError) as e:
+        raise DiscreteActionsError(f"{where}: meta practice is malformed ({e})") from None
+    if not models:
+        raise DiscreteActionsError(f"{where} holds no action models")
+    if not (len(action) == len(centroid) == len(blocked) == es.n):
+        raise DiscreteActionsError(f"{where}: meta practice labels {len(action)} runs, the file holds {es.n}")
+    if np.any((action < 0) | (action >= len(models))):
+        raise DiscreteActionsError(f"{where}: meta practice names an action outside 0-{len(models) - 1}")
+    if es.schema is None or es.start_sonar is None or es.pen_seed is None:
+        raise DiscreteActionsError(f"{where} lacks the runs' start sonar and pen layouts (schema 2)")
+    return Practice(es, models, action, centroid, blocked)
