@@ -37,4 +37,7 @@ dependencies:
   - pip:
       # from PyPI: writes the Dockerfile Binder would build (tests/test_binder.py)
       - jupyter-repo2docker>=2024.7
+      # from PyPI: notebook 11 and the pddl command (the PDDL parser, the planner pyperplan)
+      - pddl>=0.4
+      - pyperplan>=2.1
       - -e .

@@ -148,10 +148,43 @@ def build_parser() -> argparse.ArgumentParser:
     doc.add_argument("--lab-settings", action="store_true",
                      help="first set JupyterLab's windowing mode to 'defer' in this environment")  # fmt: skip
 
+    _practice_parser(sub)
+    _pddl_parser(sub)
+
     from . import sweep  # its options and main live there
 
     sweep.add_parser(sub)
     return parser
+
+
+# -- practice and pddl (issue 17: preconditions and symbols; notebook 11) ------------------------
+def _practice_parser(sub) -> None:
+    pr = sub.add_parser(
+        "practice", help="practise the learned actions from varied start poses, for their preconditions"
+    )
+    _data_argument(pr)
+    pr.add_argument("--method", choices=("paper", "all-centroids"), default=None,
+                    help="the method whose actions are practised (default: Config's)")  # fmt: skip
+    pr.add_argument("--runs", type=int, required=True, help="practice runs per action, 1-100000")
+    pr.add_argument("--duration", type=float, default=None, help="seconds each run holds its command (default 2)")
+    pr.add_argument("--layouts", type=int, default=None, help="pen layouts practised in, 2-1000 (default 8)")
+    pr.add_argument("--seed", type=int, default=0, help="seed of the layouts and start poses (default 0)")
+    pr.add_argument("--out", required=True, help="output .npz (a schema-2 experience set, written atomically)")
+
+
+def _pddl_parser(sub) -> None:
+    pd = sub.add_parser("pddl", help="write the learned actions and a task as PDDL; solve it with pyperplan and run it")
+    _data_argument(pd)
+    pd.add_argument("--method", choices=("paper", "all-centroids"), default=None,
+                    help="the method whose actions the practice file holds (default: Config's)")  # fmt: skip
+    pd.add_argument("--preconditions", required=True, help="a practice .npz (from the practice command)")
+    pd.add_argument(
+        "--task-seed", type=int, default=0, help="seed of the task: a box between start and goal (default 0)"
+    )
+    pd.add_argument("--cell", type=float, default=None,
+                    help="lattice cell size in m (default: the fastest action's step, at least 0.4)")  # fmt: skip
+    pd.add_argument("--no-preconditions", action="store_true", help="leave the learned preconditions out of the domain")
+    pd.add_argument("--out", required=True, help="output directory: domain.pddl, problem.pddl, plan.txt, pddl.json")
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -170,6 +203,10 @@ def main(argv: Sequence[str] | None = None) -> int:
             return _plan(args)
         if args.command == "course":
             return _course(args)
+        if args.command == "practice":
+            return _practice(args)
+        if args.command == "pddl":
+            return _pddl(args)
         if args.command == "doctor":
             return _doctor(args.lab_settings)
         if args.command == "sweep":
@@ -245,6 +282,117 @@ def _plan(args: argparse.Namespace) -> int:
     print()
     print(planning.summary_text(planning.summary(results)))
     print(f"\n{trials} trials in {time.perf_counter() - t0:.1f} s; wrote {out}/plan.json, models.json, plan.png")
+    return 0
+
+
+def _learned(args: argparse.Namespace):
+    """The pipeline of ``--data`` and the action models of ``--method`` (the config's default)."""
+    from . import planning
+    from .config import Config
+    from .pipeline import Pipeline
+
+    cfg = Config() if args.method is None else Config().replace(method=args.method)
+    pipe = Pipeline(_data(args.data))
+    return pipe, cfg, planning.learned_models(pipe, cfg)
+
+
+def _practice(args: argparse.Namespace) -> int:
+    from . import practice
+    from .checks import check_float, check_int
+    from .experiences import MAX_SEED, check_out_path
+
+    runs = check_int("--runs", args.runs, 1, 100_000)
+    duration = (
+        practice.DURATION
+        if args.duration is None
+        else check_float("--duration", args.duration, *practice.DURATION_RANGE)
+    )
+    layouts = practice.LAYOUTS if args.layouts is None else check_int("--layouts", args.layouts, 2, 1000)
+    seed = check_int("--seed", args.seed, 0, MAX_SEED)
+    out = check_out_path(args.out, "--out")  # before the work, not after it
+    t0 = time.perf_counter()
+    pipe, cfg, models = _learned(args)
+    result = pipe.run(cfg)
+    p = practice.practise(models, runs, duration, seed, layouts, result.alphabet, pipe.sequences(cfg).scaler)
+    practice.save_practice(p, out)
+    print(practice.summary_text(p))
+    print(f"wrote {out} in {time.perf_counter() - t0:.1f} s")
+    return 0
+
+
+def _pddl(args: argparse.Namespace) -> int:
+    import json
+
+    from . import planning, practice, symbols
+    from . import preconditions as pc
+    from .checks import check_float, check_int
+    from .files import check_out_dir, write_set
+    from .robot import Simulator
+
+    seed = check_int("--task-seed", args.task_seed, 0, 2**63 - 1)
+    cell = None if args.cell is None else check_float("--cell", args.cell, 0.01, 2.5)
+    out = check_out_dir(args.out, "--out")
+    p = practice.load_practice(args.preconditions, "--preconditions")
+    t0 = time.perf_counter()
+    _, _, models = _learned(args)
+    if [(m.name, m.command) for m in models] != [(m.name, m.command) for m in p.models]:
+        raise DiscreteActionsError(
+            f"--preconditions {args.preconditions!r} practised other actions than --data's "
+            f"({', '.join(m.name for m in p.models)} against {', '.join(m.name for m in models)})"
+        )
+    pres = None if args.no_preconditions else pc.fit_all(p)
+    task = planning.box_tasks(1, seed)[0]
+    sim = Simulator(seed=task.seed)
+    lattice = symbols.lattice_for(models, sim.pen.size, cell, name="--cell")
+    smap = planning.SonarMap(task.seed)
+    problem = symbols.make_problem(models, lattice, task.start, task.goal, preconditions=pres, sonar_map=smap)
+    sol = symbols.solve(problem)
+    doc: dict = {
+        "task": {"pen_seed": task.seed, "start": list(task.start), "goal": list(task.goal)},
+        "lattice": {
+            "cell": lattice.cell,
+            "n": lattice.n,
+            "headings": lattice.headings,
+            "states": lattice.states,
+            "tau": lattice.tau,
+        },  # fmt: skip
+        "preconditions": not args.no_preconditions,
+        "operators": sol.operators,
+        "ground_time": sol.ground_time,
+        "search_time": sol.search_time,
+        "plan": None if sol.steps is None else [[problem.names[a], list(f), list(t)] for a, f, t in sol.steps],
+    }
+    if sol.steps is not None:
+        sim.place(*task.start)
+        trial = symbols.run_trial(sim, models, lattice, task.goal, preconditions=pres, sonar_map=smap)
+        doc["executed"] = {"success": trial.success, "time": trial.time, "replans": trial.replans, "bumps": trial.bumps}
+    plan_txt = (
+        ""
+        if sol.steps is None
+        else "".join(f"({problem.names[a]} {lattice.name(f)} {lattice.name(t)})\n" for a, f, t in sol.steps)
+    )
+    files = {
+        "domain.pddl": symbols.domain_text(problem).encode(),
+        "problem.pddl": symbols.problem_text(problem).encode(),
+        "plan.txt": plan_txt.encode(),
+        "pddl.json": (json.dumps(doc, indent=2) + "\n").encode(),
+    }
+    write_set(out, files, info={"command": "pddl", "data": args.data or "shipped"})
+    if pres is not None:
+        for pre in pres:
+            print(pc.rules_text(pre))
+    print(f"lattice {lattice.n} x {lattice.n} cells of {lattice.cell:g} m x {lattice.headings} headings "
+          f"({lattice.states} states), each step {lattice.tau:.2f} s; {sol.operators} ground operators; "
+          f"grounding {sol.ground_time * 1000:.0f} ms, search {sol.search_time * 1000:.0f} ms")  # fmt: skip
+    if sol.steps is None:
+        print(f"error: pyperplan found no plan: the goal {task.goal[0]:.2f}, {task.goal[1]:.2f} is unreachable "
+              f"on this lattice with these actions; wrote {out}", file=sys.stderr)  # fmt: skip
+        return 1
+    ex = doc["executed"]
+    reached = "reached the goal" if ex["success"] else "did not reach the goal"
+    print(f"plan of {len(sol.steps)} steps; executed: {reached} "
+          f"in {ex['time']:.1f} s, {ex['replans']} plans, {ex['bumps']} bumps")  # fmt: skip
+    print(f"wrote {out}/domain.pddl, problem.pddl, plan.txt, pddl.json in {time.perf_counter() - t0:.1f} s")
     return 0
 
 

@@ -218,7 +218,7 @@ def plan(
         c, s = math.cos(th), math.sin(th)
         sonar = sonar_map.sonar((x, y, th)) if check else None  # type: ignore[union-attr]
         for i, (mx, my, ex, ey, eth) in enumerate(moves):
-            if sonar is not None and not preconditions[i].allows(sonar):  # type: ignore[index]
+            if sonar is not None and not preconditions[i].allows(sonar):
                 continue
             xm, ym = x + c * mx - s * my, y + s * mx + c * my
             xe, ye = x + c * ex - s * ey, y + s * ex + c * ey
@@ -308,7 +308,9 @@ def run_trial(
             t += step
             continue
         if not queue:
-            queue = plan(models, pose, goal, radius, world, step, preconditions=preconditions, sonar_map=sonar_map) or []
+            queue = (
+                plan(models, pose, goal, radius, world, step, preconditions=preconditions, sonar_map=sonar_map) or []
+            )
             replans += 1
             if not queue:  # no way found: take the greedy step and try again from there
                 allowed = [i for i in range(len(models)) if preconditions is None or preconditions[i].allows(sim.sonar)]
@@ -519,9 +521,9 @@ class SonarMap:
         self.boxes: list[list[tuple[float, float]]] = []
         for body in sim.objects[sim.pen.n_light :]:
             for shape in body.shapes:
-                verts = [tuple(body.local_to_world(v)) for v in shape.get_vertices()]  # type: ignore[attr-defined]
+                verts = [(float(p.x), float(p.y)) for p in map(body.local_to_world, shape.get_vertices())]
                 space.add(pymunk.Poly(space.static_body, verts))
-                self.boxes.append([(float(x), float(y)) for x, y in verts])
+                self.boxes.append(verts)
         for shape in space.shapes:
             shape.filter = pymunk.ShapeFilter(categories=CAT_WALL)
         self.space = space

@@ -139,7 +139,7 @@ def heavy_boxes(sim: Simulator) -> list[tuple[float, float, float]]:
     """The pen's immovable boxes as (x, y, half diagonal in m)."""
     out = []
     for body in sim.objects[sim.pen.n_light :]:
-        w = max(math.dist((0, 0), tuple(v)) for shape in body.shapes for v in shape.get_vertices())  # type: ignore[attr-defined]
+        w = max(math.dist((0, 0), tuple(v)) for shape in body.shapes for v in shape.get_vertices())
         out.append((float(body.position[0]), float(body.position[1]), float(w)))
     return out
 
@@ -237,7 +237,9 @@ def summary_text(p: Practice) -> str:
             continue
         cents, counts = np.unique(p.centroid[mine], return_counts=True)
         top = ", ".join(f"C{c} {k / n:.0%}" for c, k in sorted(zip(cents, counts), key=lambda t: -t[1])[:3] if c >= 0)
-        lines.append(f"  {m.name:22s} {n:4d} runs, blocked {p.blocked[mine].mean():4.0%}; majority centroid {top or '-'}")
+        lines.append(
+            f"  {m.name:22s} {n:4d} runs, blocked {p.blocked[mine].mean():4.0%}; majority centroid {top or '-'}"
+        )
     return "\n".join(lines)
 
 

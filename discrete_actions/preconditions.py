@@ -200,9 +200,7 @@ def split_layouts(p: Practice, test_fraction: float = 0.25) -> tuple[np.ndarray,
     _, first = np.unique(p.layout, return_index=True)
     layouts = p.layout[np.sort(first)]
     if len(layouts) < 2:
-        raise DiscreteActionsError(
-            f"held-out evaluation needs practice in at least 2 pen layouts, got {len(layouts)}"
-        )
+        raise DiscreteActionsError(f"held-out evaluation needs practice in at least 2 pen layouts, got {len(layouts)}")
     k = min(len(layouts) - 1, max(1, int(round(test_fraction * len(layouts)))))
     return layouts[:-k], layouts[-k:]
 

@@ -34,7 +34,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .checks import DiscreteActionsError, check_float, check_int
+from .checks import DiscreteActionsError, check_float
 from .planning import GOAL_RADIUS, STEP, TIME_LIMIT, ActionModel, SonarMap, Task, World, _drive, predict
 from .robot import DT, Simulator
 
@@ -90,7 +90,11 @@ class Lattice:
 
 
 def lattice_for(
-    models: list[ActionModel], size: float = 5.0, cell: float | None = None, margin: float = World().margin
+    models: list[ActionModel],
+    size: float = 5.0,
+    cell: float | None = None,
+    margin: float = World().margin,
+    name: str = "cell",
 ) -> Lattice:
     """The lattice for ``models`` in a ``size`` m pen: cells ``cell`` m (default: the fastest
     action's displacement per ``planning.STEP``, at least ``MIN_CELL``), centres at least
@@ -104,13 +108,13 @@ def lattice_for(
         )
     if cell is None:
         cell = max(MIN_CELL, vmax / 1000.0 * STEP)
-    cell = check_float("cell", cell, 0.01, size / 2)
+    cell = check_float(name, cell, 0.01, size / 2)
     n = int(math.floor((size - 2 * margin) / cell + 1e-9)) + 1
     states = n * n * HEADINGS
     if states > MAX_STATES:
         finest = (size - 2 * margin) / (math.isqrt(MAX_STATES // HEADINGS) - 1)
         raise DiscreteActionsError(
-            f"cell {cell:g} m is too fine: its lattice has {n} x {n} cells x {HEADINGS} headings = {states} states, "
+            f"{name} {cell:g} m is too fine: its lattice has {n} x {n} cells x {HEADINGS} headings = {states} states, "
             f"above the cap of {MAX_STATES}; use a cell of at least {finest:.3f} m"
         )
     origin = (size - (n - 1) * cell) / 2
@@ -417,17 +421,9 @@ def summary_text(table: dict[str, dict]) -> str:
     for name, row in table.items():
         mean = "-" if row["mean_time_to_goal"] is None else f"{row['mean_time_to_goal']:.1f} s"
         lines.append(
-            f"PDDL {name:8s} planned {row['planned_rate']:4.0%}, reached {row['success_rate']:4.0%}, mean time {mean:>7s}, "
+            f"PDDL {name:8s} planned {row['planned_rate']:4.0%}, reached {row['success_rate']:4.0%}, "
+            f"mean time {mean:>7s}, "
             f"{row['mean_bumps']:.2f} bumps per trial; per plan: grounding {row['mean_ground_time'] * 1000:.0f} ms, "
             f"search {row['mean_search_time'] * 1000:.0f} ms"
         )
     return "\n".join(lines)
-
-
-def check_cell(cell: float | None) -> float | None:
-    """``--cell`` checked (None: from the actions)."""
-    return None if cell is None else check_float("--cell", cell, 0.01, 2.5)
-
-
-def check_trials(n: int) -> int:
-    return check_int("--trials", n, 1, 10_000)
