@@ -9,7 +9,7 @@ Prints, from the shipped data and its learned actions:
    outcome depends most on context (``preconditions.most_context_dependent``): accuracy >= 0.9,
    null <= 0.6, p < 0.01;
 2. A* on ``planning.box_tasks`` (a box between start and goal) without and with the learned
-   preconditions (trained on every practice layout; the tasks' pens are new layouts): success,
+   preconditions (and with trees of the "touched" outcome, any contact, beside them) (trained on every practice layout; the tasks' pens are new layouts): success,
    bumps per trial (the simulator's contacts), time to goal; the goal: bumps at least halved at
    no lower success;
 3. the PDDL route on the same tasks (pyperplan on the lattice, executed with replanning):
@@ -59,11 +59,16 @@ def main() -> None:
     pres = pc.fit_all(p)
     for pre in pres:
         print(pc.rules_text(pre))
+    print("  the same trees predicting 'touched' (any contact in the run) instead of 'blocked':")
+    for m in models:
+        print("  " + pc.evaluate(p, m.name, seed=args.seed, target="touched").line())
+    touched = pc.fit_all(p, target="touched")
 
     print(f"\n2. A* on {args.tasks} box tasks, without and with preconditions")
     tasks = planning.box_tasks(args.tasks, seed=args.seed + 1)
     t1 = time.perf_counter()
     astar = planning.evaluate_preconditions(models, pres, tasks)
+    astar["with (touched)"] = planning.evaluate_preconditions(models, touched, tasks)["with"]
     table = planning.summary(astar)
     print(planning.comparison_text(table))
     w, wo = table["with"], table["without"]

@@ -58,6 +58,9 @@ BLOCKED_FRACTION = 0.5  # of the predicted distance (or turn) covered
 MIN_REACH = 0.05  # m: a model predicting less than this over the run is a turn or still
 MIN_TURN = math.radians(10.0)  # a model predicting less than this turn and reach is still
 OUTCOMES = ("moves", "blocked")
+# What a precondition predicts: the run was blocked (the issue's outcome), or it touched
+# anything at all (a bump that need not stop the robot: a brush along a box or a disc).
+TARGETS = ("blocked", "touched")
 
 
 @dataclass(frozen=True, eq=False)
@@ -87,6 +90,19 @@ class Practice:
         """(n, 7) the sonar ranges (m) at each run's start: what the precondition reads."""
         assert self.runs.start_sonar is not None
         return self.runs.start_sonar
+
+    @property
+    def touched(self) -> np.ndarray:
+        """(n,) bool: the run touched a wall, a box or a disc at some tick (a bump, blocked or not)."""
+        assert self.runs.contact is not None
+        return np.logical_or.reduceat(self.runs.contact, self.runs.offsets[:-1])
+
+    def labels(self, target: str = "blocked") -> np.ndarray:
+        """(n,) bool per run: ``blocked`` (the default), or ``touched`` (``TARGETS``)."""
+        from .checks import check_choice
+
+        target = check_choice("target", target, TARGETS)
+        return self.blocked if target == "blocked" else self.touched
 
     def outcome(self) -> np.ndarray:
         """(n,) ``"moves"`` or ``"blocked"`` per run."""

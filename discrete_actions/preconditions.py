@@ -74,14 +74,16 @@ class Precondition:
         return cls(action, (-2,), (0.0,), (-1,), (-1,), (0,), ((0, 0),))
 
 
-def _data(p: Practice, action: str, layouts: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
+def _data(
+    p: Practice, action: str, layouts: np.ndarray | None, target: str = "blocked"
+) -> tuple[np.ndarray, np.ndarray]:
     i = p.action_index(action)
     mine = p.action == i
     if layouts is not None:
         mine &= np.isin(p.layout, layouts)
     if not np.any(mine):
         raise DiscreteActionsError(f"no practice runs of {action!r} in the chosen layouts: nothing to learn from")
-    return p.context[mine], p.blocked[mine].astype(np.int64)
+    return p.context[mine], p.labels(target)[mine].astype(np.int64)
 
 
 def _tree(X: np.ndarray, y: np.ndarray, max_depth: int, seed: int):
@@ -114,20 +116,23 @@ def _from_tree(action: str, tree) -> Precondition:
     )
 
 
-def fit(p: Practice, action: str, layouts=None, max_depth: int = MAX_DEPTH, seed: int = 0) -> Precondition:
-    """``action``'s precondition from its practice runs (in ``layouts`` only, if given)."""
+def fit(
+    p: Practice, action: str, layouts=None, max_depth: int = MAX_DEPTH, seed: int = 0, target: str = "blocked"
+) -> Precondition:
+    """``action``'s precondition from its practice runs (in ``layouts`` only, if given); with
+    ``target="touched"`` the tree's "blocked" reads "touches something" (``practice.TARGETS``)."""
     max_depth = check_int("max_depth", max_depth, 1, 10)
-    X, y = _data(p, action, None if layouts is None else np.asarray(layouts))
+    X, y = _data(p, action, None if layouts is None else np.asarray(layouts), target)
     return _from_tree(action, _tree(X, y, max_depth, seed))
 
 
-def fit_all(p: Practice, layouts=None, max_depth: int = MAX_DEPTH) -> list[Precondition]:
+def fit_all(p: Practice, layouts=None, max_depth: int = MAX_DEPTH, target: str = "blocked") -> list[Precondition]:
     """A precondition per model of ``p``, in its order (``Precondition.always`` for an action
     with no runs in ``layouts``)."""
     out = []
     for m in p.models:
         try:
-            out.append(fit(p, m.name, layouts, max_depth))
+            out.append(fit(p, m.name, layouts, max_depth, target=target))
         except DiscreteActionsError:
             out.append(Precondition.always(m.name))
     return out
@@ -212,6 +217,7 @@ def evaluate(
     shuffles: int = SHUFFLES,
     max_depth: int = MAX_DEPTH,
     seed: Seed = 0,
+    target: str = "blocked",
 ) -> Evaluation:
     """``action``'s tree trained on some layouts, scored on the held-out rest (module docstring)."""
     from sklearn.metrics import balanced_accuracy_score
@@ -219,8 +225,8 @@ def evaluate(
     shuffles = check_int("shuffles", shuffles, 1, 1_000_000)
     rng = check_random_state(seed)
     train, test = split_layouts(p, test_fraction)
-    X, y = _data(p, action, train)
-    Xt, yt = _data(p, action, test)
+    X, y = _data(p, action, train, target)
+    Xt, yt = _data(p, action, test, target)
 
     def score(labels: np.ndarray) -> float:
         if len(np.unique(labels)) < 2:  # one class: the tree can only say it
