@@ -9,7 +9,8 @@ Prints, from the shipped data and its learned actions:
    outcome depends most on context (``preconditions.most_context_dependent``): accuracy >= 0.9,
    null <= 0.6, p < 0.01;
 2. A* on ``planning.box_tasks`` (a box between start and goal) without and with the learned
-   preconditions (and with trees of the "touched" outcome, any contact, beside them) (trained on every practice layout; the tasks' pens are new layouts): success,
+   preconditions (trained on every practice layout; the tasks' pens are new layouts; and with
+   trees of the "touched" outcome, any contact, beside them): success,
    bumps per trial (the simulator's contacts), time to goal; the goal: bumps at least halved at
    no lower success;
 3. the PDDL route on the same tasks (pyperplan on the lattice, executed with replanning):

@@ -301,3 +301,19 @@ def control_reading(rows, reading: object, method: str = "all-centroids") -> Fee
     if reading == "c":
         return Feedback(False, "The control's noise is set to the simulator's (control.py): they are comparable.")
     return Feedback(False, "Count the actions the method returns on the control at k = 8.")
+
+
+# -- 11 preconditions and symbols -----------------------------------------------------------------
+def root_threshold(pre, metres: object) -> Feedback:
+    """Exercise 11.1: the range (m) at which the root of ``pre``'s tree (a
+    ``preconditions.Precondition``) splits its sonar."""
+    if pre.left[0] == -1:
+        raise DiscreteActionsError(f"the precondition of {pre.action!r} has no split: pick another action")
+    return _close(metres, pre.threshold[0], "the root split's range (m)", rel=0.03, abs_=0.01,
+                  hint="The first line of conditions printed by rules_text gives it, to the centimetre.")  # fmt: skip
+
+
+def lattice_states(lattice, states: object) -> Feedback:
+    """Exercise 11.3: how many poses (cells x headings) ``lattice`` (a ``symbols.Lattice``) has."""
+    return _close(states, lattice.n * lattice.n * lattice.headings, "the lattice's poses", rel=0.0, abs_=0.5,
+                  hint="Cells per side, squared, times the headings.")  # fmt: skip

@@ -295,3 +295,41 @@ def planned_paths(tasks, results: dict, n: int = 4) -> plt.Figure:
             ax.set_ylabel("")
     fig.tight_layout()
     return fig
+
+
+def lattice_plan(lattice, problem, steps, ax: plt.Axes | None = None, trial=None) -> plt.Figure:
+    """Notebook 11: the pen of the task, the lattice's cell centres, the goal cells, the
+    planned lattice path (``symbols.Solution.steps``, arrows) and, if given, the driven path
+    of ``trial`` (a ``symbols.Trial``)."""
+    fig, ax = axes_or_new(ax, (4.6, 4.6))
+    xs = [lattice.centre(i, j) for i in range(lattice.n) for j in range(lattice.n)]
+    ax.plot(*np.array(xs).T, ".", color="#999999", ms=3, zorder=1)
+    goal = np.array([lattice.centre(p[0], p[1]) for p in problem.goal])
+    ax.plot(*goal.T, "s", color="#F0E442", mec="black", ms=7, zorder=2, label="goal cells")
+    if steps:
+        pts = np.array([lattice.centre(*steps[0][1][:2])] + [lattice.centre(*s[2][:2]) for s in steps])
+        ax.plot(*pts.T, "-o", color="#CC79A7", lw=2, ms=4, zorder=3, label=f"plan ({len(steps)} steps)")
+    if trial is not None:
+        what = f"driven: {'reached' if trial.success else 'missed'} ({trial.time:.0f} s, {trial.bumps} bumps)"
+        ax.plot(trial.path[:, 0], trial.path[:, 1], color="#0072B2", lw=1.4, zorder=4, label=what)
+    ax.legend(fontsize=7, loc="upper left", framealpha=0.9)
+    return fig
+
+
+def animate_path(sim: Simulator, path: np.ndarray, every: int = 50, title: str = "") -> animation.FuncAnimation:
+    """Replay a driven ``path`` ((n, 3) poses every 10 ms) in ``sim``'s pen, one frame per
+    ``every`` ticks (the discs are drawn where they started)."""
+    fig, ax = plt.subplots(figsize=(4.0, 4.0), dpi=60)
+    draw_pen(ax, sim, robot=False)
+    frames = path[::every]
+    robot = draw_robot(ax, frames[0], sim)
+    (line,) = ax.plot([], [], color="#0072B2", lw=1)
+    ax.set_title(title, fontsize=9)
+    plt.close(fig)
+
+    def update(k: int):
+        robot.set_xy(_robot_outline(frames[k], sim))
+        line.set_data(frames[: k + 1, 0], frames[: k + 1, 1])
+        return [robot, line]
+
+    return animation.FuncAnimation(fig, update, frames=len(frames), interval=every * DT * 1000, blit=False)

@@ -18,6 +18,7 @@ p < 0.01 is reachable): p = (1 + shuffles scoring at least as well) / (1 + shuff
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -158,11 +159,13 @@ def rules_text(pre: Precondition, names: tuple[str, ...] | None = None) -> str:
     def walk(i: int, conds: list[tuple[int, bool, float]]) -> None:
         below = leaves(i)
         if len({pre.leaf[k] for k in below}) == 1:  # one outcome under this node: one rule
-            n0 = sum(pre.support[k][0] for k in below) if pre.support else 0
-            n1 = sum(pre.support[k][1] for k in below) if pre.support else 0
             cond = tidy(conds)
             when = f"if {cond}" if cond else "always"
-            lines.append(f"  {OUTCOMES[pre.leaf[below[0]]]:7s} {when}  ({n0} moved, {n1} blocked)")
+            seen = ""
+            if pre.support:  # a learned tree: how many training runs each rule rests on
+                n0, n1 = (sum(pre.support[k][c] for k in below) for c in (0, 1))
+                seen = f"  ({n0} moved, {n1} blocked)"
+            lines.append(f"  {OUTCOMES[pre.leaf[below[0]]]:7s} {when}{seen}")
             return
         f, t = pre.feature[i], pre.threshold[i]
         walk(pre.left[i], [*conds, (f, True, t)])
@@ -185,15 +188,21 @@ class Evaluation:
     balanced_accuracy: float
     null: np.ndarray = field(repr=False)  # (shuffles,) balanced accuracies with shuffled outcomes
     p_value: float = 1.0
+    target: str = "blocked"  # the outcome predicted (practice.TARGETS)
 
     @property
     def null_mean(self) -> float:
         return float(self.null.mean())
 
     def line(self) -> str:
+        if math.isnan(self.balanced_accuracy):
+            return (
+                f"{self.action:22s} {self.n_test} held-out runs, all {self.target if self.blocked_share else 'moved'}: "
+                "balanced accuracy not measurable"
+            )
         return (
             f"{self.action:22s} balanced accuracy {self.balanced_accuracy:.3f} on {self.n_test} held-out runs "
-            f"({self.blocked_share:.0%} blocked); shuffled null {self.null_mean:.3f} "
+            f"({self.blocked_share:.0%} {self.target}); shuffled null {self.null_mean:.3f} "
             f"(95% {np.quantile(self.null, 0.95):.3f}), p = {self.p_value:.4f} ({len(self.null)} shuffles)"
         )
 
@@ -233,13 +242,17 @@ def evaluate(
             pred = np.full(len(yt), labels[0])
         else:
             pred = _tree(X, labels, max_depth, 0).predict(Xt)
-        return float(balanced_accuracy_score(yt, pred)) if len(np.unique(yt)) > 1 else float(np.mean(pred == yt))
+        return float(balanced_accuracy_score(yt, pred))
 
+    if len(np.unique(yt)) < 2:  # one outcome held out: no recall of the other to average
+        nan = float("nan")
+        return Evaluation(action, tuple(int(v) for v in train), tuple(int(v) for v in test), len(y), len(yt),
+                          float(yt.mean()), nan, np.full(shuffles, nan), nan, target)  # fmt: skip
     observed = score(y)
     null = np.array([score(rng.permutation(y)) for _ in range(shuffles)])
     p_value = (1 + int(np.sum(null >= observed - 1e-12))) / (1 + shuffles)
     return Evaluation(action, tuple(int(v) for v in train), tuple(int(v) for v in test), len(y), len(yt),
-                      float(yt.mean()), observed, null, p_value)  # fmt: skip
+                      float(yt.mean()), observed, null, p_value, target)  # fmt: skip
 
 
 def most_context_dependent(p: Practice) -> str:

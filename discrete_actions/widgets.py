@@ -479,3 +479,45 @@ def plan_panel(action_sets: dict, task, time_limit: float | None = None) -> Pane
         return f"{v['action_set']} actions: {outcome} ({trial.replans} plans made)"
 
     return Panel(controls, draw)
+
+
+def pddl_panel(action_sets: dict, preconditions: dict, tasks: list, time_limit: float = 40.0) -> Panel:
+    """Notebook 11. Pick the task (a box between start and goal), the action set (its
+    ``symbols`` models) and whether the domain holds its learned ``preconditions`` (one list
+    per action set); pyperplan plans on the lattice and the robot drives the plan, replanning."""
+    from . import planning, symbols
+
+    if not tasks:
+        raise DiscreteActionsError("tasks is empty: no task to plan")
+    names = [n for n in action_sets if n in preconditions]
+    if not names:
+        raise DiscreteActionsError("action_sets and preconditions share no action set")
+    controls = {
+        "task": int_slider("task", 0, 0, len(tasks) - 1),
+        "action_set": _toggle("actions", names[0], names),
+        "preconditions": _toggle("preconditions", "with", ["with", "without"]),
+    }
+
+    def draw(v: dict) -> str:
+        task = tasks[v["task"]]
+        models = action_sets[v["action_set"]]
+        pres = preconditions[v["action_set"]] if v["preconditions"] == "with" else None
+        sim = Simulator(seed=task.seed)
+        lattice = symbols.lattice_for(models, sim.pen.size)
+        smap = planning.SonarMap(task.seed)
+        problem = symbols.make_problem(models, lattice, task.start, task.goal, preconditions=pres, sonar_map=smap)
+        sol = symbols.solve(problem)
+        sim.place(*task.start)
+        trial = symbols.run_trial(sim, models, lattice, task.goal, time_limit=time_limit, preconditions=pres,
+                                  sonar_map=smap)  # fmt: skip
+        fig, ax = plt.subplots(figsize=(4.6, 4.6), dpi=80)
+        plots.draw_pen(ax, Simulator(seed=task.seed), robot=False)
+        plots.lattice_plan(lattice, problem, sol.steps, ax=ax, trial=trial)
+        _show(fig)
+        first = "no plan" if sol.steps is None else f"a plan of {len(sol.steps)} steps"
+        outcome = f"reached the goal in {trial.time:.1f} s" if trial.success else f"missed it within {time_limit:g} s"
+        return (f"pyperplan: {first} ({sol.operators} operators; grounding {sol.ground_time * 1000:.0f} ms, "
+                f"search {sol.search_time * 1000:.0f} ms); driven: {outcome}, {trial.replans} plans, "
+                f"{trial.bumps} bumps")  # fmt: skip
+
+    return Panel(controls, draw)

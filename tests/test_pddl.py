@@ -107,3 +107,15 @@ def test_the_commands_refuse_bad_input_in_one_line(args, needle, tmp_path):
                          timeout=120, cwd=os.path.dirname(os.path.dirname(__file__)))  # fmt: skip
     assert res.returncode == 2, res.stderr
     assert needle in res.stderr and len(res.stderr.strip().splitlines()) == 1, res.stderr
+
+
+def test_the_notebook_graders():
+    from discrete_actions import exercises
+
+    lat = symbols.lattice_for(handcoded_models())
+    assert exercises.lattice_states(lat, 968) and not exercises.lattice_states(lat, 121)
+    assert not exercises.lattice_states(lat, ...).answered
+    pre = Precondition("forward", (3, -2, -2), (0.5, 0.0, 0.0), (1, -1, -1), (2, -1, -1), (1, 1, 0))
+    assert exercises.root_threshold(pre, 0.5) and not exercises.root_threshold(pre, 0.8)
+    with pytest.raises(DiscreteActionsError, match="no split"):
+        exercises.root_threshold(Precondition.always("x"), 0.5)
