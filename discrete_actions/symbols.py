@@ -37,6 +37,7 @@ import numpy as np
 from .checks import DiscreteActionsError, check_float
 from .planning import GOAL_RADIUS, STEP, TIME_LIMIT, ActionModel, SonarMap, Task, World, _drive, predict
 from .robot import DT, Simulator
+from .world import PenSpec
 
 HEADINGS = 8  # 45 degrees apart
 MIN_CELL = 0.4  # m
@@ -91,7 +92,7 @@ class Lattice:
 
 def lattice_for(
     models: list[ActionModel],
-    size: float = 5.0,
+    size: float = PenSpec().size,
     cell: float | None = None,
     margin: float = World().margin,
     name: str = "cell",

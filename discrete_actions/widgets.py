@@ -481,7 +481,7 @@ def plan_panel(action_sets: dict, task, time_limit: float | None = None) -> Pane
     return Panel(controls, draw)
 
 
-def pddl_panel(action_sets: dict, preconditions: dict, tasks: list, time_limit: float = 40.0) -> Panel:
+def pddl_panel(action_sets: dict, preconditions: dict, tasks: list, time_limit: float = 45.0) -> Panel:
     """Notebook 11. Pick the task (a box between start and goal), the action set (its
     ``symbols`` models) and whether the domain holds its learned ``preconditions`` (one list
     per action set); pyperplan plans on the lattice and the robot drives the plan, replanning."""
