@@ -25,6 +25,8 @@ SEED_RANGE = "[0, 9223372036854775807]"
 SIM = ["simulate", "--wheels", "1", "--null", "0", "--open-space", "0"]
 REP = ["reproduce", "--data", "{tiny}", "--L", "2", "--M", "5", "--k", "2"]
 PLAN = ["plan", "--data", "{tiny}"]
+PRAC = ["practice", "--data", "{tiny}", "--runs", "2"]
+PDDL = ["pddl", "--data", "{tiny}", "--preconditions", "{tiny}"]
 SWEEP = ["sweep", "--seeds", "0", "--wheels", "2", "--null", "1", "--open-space", "1", "--durations", "10,10",
          "--M", "50", "--k", "3", "--randomizations", "50", "--no-progress"]  # fmt: skip
 STUDY = ["study", "run", "--cheap", "--no-progress"]
@@ -130,6 +132,31 @@ ROWS = [
     R(["summary", "--data", "{file}"], "is a text file", "never contain code"),
     R(["summary", "--data", "/dev/null"], "'/dev/null'", "not a regular file"),
     R(["summary", "--data", "/proc/self/status"], "'/proc/self/status'", "is a text file"),
+    # -- practice ----------------------------------------------------------------------------------
+    R([*without(PRAC, "--runs"), "--runs", "0", "--out", "p.npz"], "--runs", "0", "[1, 100000]"),
+    R([*without(PRAC, "--runs"), "--runs", "many", "--out", "p.npz"], "--runs", "'many'", "[1, 100000]"),
+    R([*without(PRAC, "--runs"), "--runs", "100001", "--out", "p.npz"], "--runs", "100001", "[1, 100000]"),
+    R([*PRAC, "--duration", "0.01", "--out", "p.npz"], "--duration", "0.01", "[1, 20]"),
+    R([*PRAC, "--duration", "nan", "--out", "p.npz"], "--duration", "nan", "finite"),
+    R([*PRAC, "--layouts", "1", "--out", "p.npz"], "--layouts", "1", "[2, 1000]"),
+    R([*PRAC, "--seed", "-3", "--out", "p.npz"], "--seed", "-3", SEED_RANGE),
+    R([*PRAC, "--method", "both", "--out", "p.npz"], "--method", "'both'", "paper"),
+    R([*PRAC, "--out", "p.csv"], "--out", "'p.csv'", ".npz"),
+    R([*PRAC, "--out", "{dir}"], "--out", "folder"),
+    R([*without(PRAC, "--data"), "--data", "{file}", "--out", "p.npz"], "is a text file", "never contain code"),
+    # -- pddl --------------------------------------------------------------------------------------
+    R([*PDDL, "--task-seed", "-1", "--out", "o"], "--task-seed", "-1", SEED_RANGE),
+    R([*PDDL, "--cell", "-1", "--out", "o"], "--cell", "-1", "[0.01, 2.5]"),
+    R([*PDDL, "--cell", "3", "--out", "o"], "--cell", "3", "[0.01, 2.5]"),
+    R([*PDDL, "--cell", "wide", "--out", "o"], "--cell", "'wide'", "[0.01, 2.5]"),
+    R([*PDDL, "--out", "{file}"], "--out", "exists and is not a folder"),
+    R([*PDDL, "--out", "{repset}"], "--out", "'reproduce'", "choose another folder"),
+    R([*PDDL, "--out", "{sweepdir}"], "--out", "holds a sweep"),
+    R([*without(PDDL, "--preconditions"), "--preconditions", "missing.npz", "--out", "o"], "--preconditions",
+      "missing.npz"),  # fmt: skip
+    R([*without(PDDL, "--preconditions"), "--preconditions", "{file}", "--out", "o"], "--preconditions",
+      "never contain code"),  # fmt: skip
+    R([*PDDL, "--out", "o"], "--preconditions", "practice"),
     # -- plan --------------------------------------------------------------------------------------
     R([*PLAN, "--trials", "abc", "--out", "o"], "--trials", "'abc'", "[1, 10000]"),
     R([*PLAN, "--trials", "0", "--out", "o"], "--trials", "0", "[1, 10000]"),
