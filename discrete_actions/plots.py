@@ -5,7 +5,7 @@ The split with ``figures``: this module draws what the robot did and where (the 
 the data it recorded, before any method step); ``figures`` draws the method, its steps and what
 it found. Every public function returns the matplotlib ``Figure`` (``animate_run`` an animation)
 and takes an ``ax`` when it draws a single panel, so a notebook can place it in a larger figure.
-Colours come from the Okabe-Ito palette, which colour-blind readers can tell apart.
+Colours, markers and sizes come from ``style`` (a motion name has one colour everywhere).
 """
 
 from __future__ import annotations
@@ -20,23 +20,25 @@ from matplotlib import animation
 from matplotlib.figure import SubFigure
 from matplotlib.patches import Circle, Polygon
 
+from . import style
 from .experiences import PARAM_RANGE, ExperienceSet
-from .robot import CHANNEL_UNITS, CHANNELS, DT, Simulator
+from .naming import MOTIONS
+from .robot import CHANNEL_UNITS, CHANNELS, DT, RobotSpec, Simulator
 from .world import PenSpec
 
-OKABE_ITO = (
-    "#E69F00", "#56B4E9", "#009E73", "#F0E442", "#0072B2", "#D55E00", "#CC79A7", "#000000",
-)  # fmt: skip
-MARKERS = ("o", "s", "^", "D", "v", "P", "X", "*", "<", ">", "h", "p")  # shapes that tell the colours apart too
-CONTROLLER_COLOURS = {"wheels": "#0072B2", "null": "#999999", "open_space": "#D55E00"}
+# The palette's names as older callers import them; their one home is ``style``.
+OKABE_ITO, MARKERS, CONTROLLER_COLOURS = style.OKABE_ITO, style.MARKERS, style.CONTROLLER_COLOURS
 
 
 def pen(sim: Simulator, ax: plt.Axes | None = None, robot: bool = True, title: str | None = None) -> plt.Figure:
     """The pen of ``sim``: walls, the objects at their current places and (optionally) the robot."""
+    alone = ax is None
     fig, ax = axes_or_new(ax, (5.0, 5.0))
     draw_pen(ax, sim, robot)
     if title is not None:
-        ax.set_title(title)
+        ax.set_title(title, fontsize=style.TEXT)
+    if alone:
+        fig.tight_layout()
     return fig
 
 
@@ -48,7 +50,7 @@ def axes_or_new(
     if ax is not None:
         fig = ax.figure  # a SubFigure if ax is in one: return the Figure it belongs to
         return (fig.figure if isinstance(fig, SubFigure) else fig), ax
-    fig, ax = plt.subplots(figsize=size, dpi=dpi)
+    fig, ax = plt.subplots(figsize=size, dpi=style.DPI if dpi is None else dpi)
     return fig, ax
 
 
@@ -107,63 +109,105 @@ def _shape_patch(ax: plt.Axes, shape: pymunk.Shape, **style) -> Circle | Polygon
     return patch
 
 
+def _line_colours(labels: Sequence[str]) -> list[str]:
+    """A colour per label: a label that starts with a motion name (``naming.MOTIONS``) or is a
+    controller's name takes its colour from ``style``; the others take palette colours no
+    named label in the picture uses."""
+    named: list[str | None] = []
+    for label in labels:
+        word = str(label).split(" ")[0]
+        named.append(style.motion_colour(word) if word in MOTIONS else style.CONTROLLER_COLOURS.get(word))
+    free = iter([c for c in style.OKABE_ITO if c not in named] + list(style.OKABE_ITO) * len(labels))
+    return [c if c is not None else next(free) for c in named]
+
+
 def trajectories(
-    sim: Simulator, poses: Sequence[np.ndarray], labels: Sequence[str], ax: plt.Axes | None = None
+    sim: Simulator,
+    poses: Sequence[np.ndarray],
+    labels: Sequence[str],
+    ax: plt.Axes | None = None,
+    colours: Sequence[str] | None = None,
 ) -> plt.Figure:
-    """The pen of ``sim`` and one path per pose array (n x 3), start marked by a dot."""
-    fig, ax = axes_or_new(ax, (5.5, 5.5))
+    """The pen of ``sim`` and one path per pose array (n x 3), start marked by a dot. A label
+    that starts with a motion name (``forward-left (180, 60)``) is drawn in that motion's colour
+    unless ``colours`` are given."""
+    alone = ax is None
+    fig, ax = axes_or_new(ax, (8.0, 5.2))
     draw_pen(ax, sim, robot=False)
-    for i, (pose, label) in enumerate(zip(poses, labels)):
-        colour = OKABE_ITO[i % len(OKABE_ITO)]
+    colours = _line_colours(labels) if colours is None else list(colours)
+    for pose, label, colour in zip(poses, labels, colours):
         ax.plot(pose[:, 0], pose[:, 1], color=colour, lw=2, label=label)
         ax.plot(pose[0, 0], pose[0, 1], "o", color=colour)
         draw_robot(ax, pose[-1], sim, color=colour)
-    ax.legend(loc="upper left", fontsize=8, framealpha=0.9)
-    ax.set_title("Where the robot went")
+    ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=style.SMALL, borderaxespad=0,
+              title="start: dot; end: robot", title_fontsize=style.SMALL)  # fmt: skip
+    ax.set_title("Where the robot went", fontsize=style.TEXT)
+    if alone:
+        fig.tight_layout()
     return fig
 
 
+def sonar_names(spec: RobotSpec | None = None) -> list[str]:
+    """Each sonar's heading as a reader needs it: ``sonar 3: 0\u00b0 (front)``; positive turns
+    left (paper 3.1's seven sonars)."""
+    spec = RobotSpec() if spec is None else spec
+    out = []
+    for j, h in enumerate(spec.sonar_headings_deg):
+        side = "front" if h == 0 else ("left" if h > 0 else "right")
+        out.append(f"sonar {j}: {h:+.0f}\u00b0 ({side})" if h else f"sonar {j}: 0\u00b0 (front)")
+    return out
+
+
 def traces(samples: np.ndarray, title: str = "Sensor traces", sonar: np.ndarray | None = None) -> plt.Figure:
-    """The five recorded channels (and optionally the sonars) of one run against time."""
+    """The five recorded channels (and optionally the sonars, each named by its heading) of one
+    run against time."""
     n = len(CHANNELS) + (sonar is not None)
-    fig, axes = plt.subplots(n, 1, figsize=(8, 1.5 * n), sharex=True)
+    fig, axes = plt.subplots(n, 1, figsize=(10, 1.6 * n + 0.6), sharex=True, dpi=style.DPI)
     t = np.arange(len(samples)) * DT
     for ax, name, unit, col in zip(axes, CHANNELS, CHANNEL_UNITS, samples.T):
         ax.plot(t, col, color="#0072B2", lw=1)
-        ax.set_ylabel(f"{name.replace('_', ' ')}\n({unit})", fontsize=8)
+        ax.set_ylabel(f"{name.replace('_', ' ')}\n({unit})", fontsize=style.SMALL)
     if sonar is not None:
-        for j, colour in zip(range(sonar.shape[1]), OKABE_ITO):
-            axes[-1].plot(t, sonar[:, j], color=colour, lw=1, label=f"sonar {j}")
-        axes[-1].set_ylabel("sonar (m)", fontsize=8)
-        axes[-1].legend(ncol=7, fontsize=6, loc="upper right")
+        names = sonar_names()
+        others = iter([c for c in style.OKABE_ITO if c != "#000000"] * sonar.shape[1])
+        for j in range(sonar.shape[1]):
+            name = names[j] if j < len(names) else f"sonar {j}"
+            front = name.endswith("(front)")  # black and thicker: the one a reader looks for first
+            axes[-1].plot(t, sonar[:, j], color="black" if front else next(others), lw=2.0 if front else 1.0,
+                          label=name)  # fmt: skip
+        axes[-1].set_ylabel("sonar (m)", fontsize=style.SMALL)
+        axes[-1].legend(fontsize=style.SMALL, loc="lower left", bbox_to_anchor=(1.01, 0.0), borderaxespad=0,
+                        title="heading (+ = left)", title_fontsize=style.SMALL)  # fmt: skip
     axes[-1].set_xlabel("time (s)")
-    fig.suptitle(title)
+    fig.suptitle(title, fontsize=style.TITLE)
     fig.tight_layout()
     return fig
 
 
 def animate_run(sim: Simulator, r: float, l: float, seconds: float = 8.0, every: int = 20) -> animation.FuncAnimation:
-    """Run wheels(r, l) on ``sim`` and return an animation of the pen (one frame per ``every`` ticks)."""
+    """Run wheels(r, l) on ``sim`` and return an animation of the pen (one frame per ``every``
+    ticks), the robot time stamped on each frame."""
     frames = []
     movable = [s for s in sim.space.shapes if _body(s).body_type == pymunk.Body.DYNAMIC and s.body is not sim.body]
     for t in range(int(round(seconds / DT))):
         if t % every == 0:
             frames.append((sim.pose, [(tuple(_body(s).position), _body(s).angle) for s in movable]))
         sim.step(r, l)
-    fig, ax = plt.subplots(figsize=(4.0, 4.0), dpi=60)  # small frames: the notebook embeds them
+    # 4.8 in at 100 dpi: 480 px frames, legible on a projector and still small to embed.
+    fig, ax = plt.subplots(figsize=(4.8, 4.8), dpi=style.DPI)
     patches = draw_pen(ax, sim, robot=False)
     robot = draw_robot(ax, frames[0][0], sim)
-    (path,) = ax.plot([], [], color="#0072B2", lw=1)
-    ax.set_title(f"wheels(r={r:g}, l={l:g}) mm/s")
+    (path,) = ax.plot([], [], color="#0072B2", lw=1.5)
+    ax.set_title(f"wheels(r={r:g}, l={l:g}) mm/s", fontsize=style.TEXT)
+    clock = ax.text(0.03, 0.97, "t = 0.0 s", transform=ax.transAxes, ha="left", va="top", fontsize=style.TEXT,
+                    bbox={"facecolor": "white", "edgecolor": "none", "alpha": 0.8})  # fmt: skip
+    fig.tight_layout()
     plt.close(fig)
-    xs, ys = [], []
-
     def update(k: int):
         pose, objects = frames[k]
         robot.set_xy(_robot_outline(pose, sim))
-        xs.append(pose[0])
-        ys.append(pose[1])
-        path.set_data(xs[: k + 1], ys[: k + 1])
+        path.set_data([f[0][0] for f in frames[: k + 1]], [f[0][1] for f in frames[: k + 1]])
+        clock.set_text(f"t = {k * every * DT:.1f} s")
         for patch, shape, (pos, angle) in zip(patches, movable, objects):
             if isinstance(patch, Circle):
                 patch.center = pos
@@ -171,21 +215,22 @@ def animate_run(sim: Simulator, r: float, l: float, seconds: float = 8.0, every:
                 c, s = math.cos(angle), math.sin(angle)
                 verts = np.array([tuple(v) for v in shape.get_vertices()])
                 patch.set_xy(verts @ np.array([[c, s], [-s, c]]) + pos)
-        return [robot, path, *patches]
+        return [robot, path, clock, *patches]
 
     return animation.FuncAnimation(fig, update, frames=len(frames), interval=every * DT * 1000, blit=False)
 
 
 def experience(es: ExperienceSet, i: int) -> plt.Figure:
     """Experience ``i`` of a recorded set: where the robot went (in a pen drawn without its
-    objects, which moved during collection) and its four velocity channels against time."""
+    objects, which moved during collection) and its velocity channels against time, each unit
+    on its own axes."""
     e = es.experience(i)
     samples, pose = e.samples, e.pose
-    fig = plt.figure(figsize=(11, 4.2), dpi=80)
-    ax = fig.add_axes((0.03, 0.12, 0.3, 0.78))
+    fig = plt.figure(figsize=(12, 5.4), dpi=style.DPI)
+    ax = fig.add_axes((0.06, 0.22, 0.27, 0.66))
     s = float(es.meta.get("pen", {}).get("size", PenSpec().size))
     ax.plot([0, s, s, 0, 0], [0, 0, s, s, 0], color="black", lw=2)
-    colour = CONTROLLER_COLOURS[e.controller]
+    colour = style.CONTROLLER_COLOURS[e.controller]
     ax.plot(pose[:, 0], pose[:, 1], color=colour, lw=2)
     ax.plot(pose[0, 0], pose[0, 1], "o", color=colour, label="start")
     ax.plot(pose[-1, 0], pose[-1, 1], "s", color=colour, label="end")
@@ -194,30 +239,34 @@ def experience(es: ExperienceSet, i: int) -> plt.Figure:
     ax.set_aspect("equal")
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
-    ax.legend(fontsize=7, loc="upper left")
+    ax.legend(fontsize=style.SMALL, loc="upper center", bbox_to_anchor=(0.5, -0.14), ncol=2)
     params = "" if e.controller != "wheels" else f"(r={e.params[0]:.0f}, l={e.params[1]:.0f})"
-    ax.set_title(f"experience {i}: {e.controller}{params}", fontsize=10)
+    ax.set_title(f"experience {i}: {e.controller}{params}", fontsize=style.TEXT)
     velocity_panels(fig, samples, es.dt)
     return fig
 
 
 def velocity_panels(fig: plt.Figure, samples: np.ndarray, dt: float = DT) -> plt.Figure:
-    """Add the right half of a run picture to ``fig``: wheel speeds above, translational and
-    rotational velocity below, against time (notebook 01's panel, notebook 02's experiences)."""
+    """Add the right half of a run picture to ``fig``: wheel speeds, translational velocity and
+    rotational velocity against time, one unit per axes, on one time axis (notebook 01's panel,
+    notebook 02's experiences)."""
     t = np.arange(len(samples)) * dt
     rows = (
-        ("right and left wheel speed (mm/s)", (1, 2), ("right", "left"), (0.42, 0.57, 0.55, 0.33)),
-        ("translational (mm/s) and rotational (deg/s) velocity", (3, 4), ("translational", "rotational"),
-         (0.42, 0.12, 0.55, 0.33)),
-    )  # fmt: skip
-    for k, (title, cols, names, rect) in enumerate(rows):
-        a = fig.add_axes(rect)
-        for c, n, col in zip(cols, names, ("#0072B2", "#D55E00")):
+        ("wheel speeds (mm/s)", (1, 2), ("right", "left"), (0.45, 0.66, 0.42, 0.24)),
+        ("translational (mm/s)", (3,), ("translational",), (0.45, 0.39, 0.42, 0.24)),
+        ("rotational (deg/s)", (4,), ("rotational",), (0.45, 0.12, 0.42, 0.24)),
+    )
+    first = None
+    for k, (label, cols, names, rect) in enumerate(rows):
+        a = fig.add_axes(rect, sharex=first)
+        first = first or a
+        for c, n, col in zip(cols, names, style.SERIES if len(cols) > 1 else ("#333333",)):
             a.plot(t, samples[:, c], color=col, lw=1, label=n)
         a.axhline(0, color="#cccccc", lw=0.6, zorder=0)
-        a.set_title(title, fontsize=9)
-        a.legend(fontsize=7, loc="upper right")
-        if k == 0:
+        a.set_ylabel(label.replace(" (", "\n("), fontsize=style.SMALL)
+        if len(cols) > 1:
+            a.legend(fontsize=style.SMALL, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0)
+        if k < len(rows) - 1:
             a.tick_params(labelbottom=False)
     a.set_xlabel("time (s)")
     return fig
@@ -225,14 +274,15 @@ def velocity_panels(fig: plt.Figure, samples: np.ndarray, dt: float = DT) -> plt
 
 def all_paths(es: ExperienceSet, ax: plt.Axes | None = None) -> plt.Figure:
     """Every experience's path in the pen, coloured by controller (true poses, for plots only)."""
-    fig, ax = axes_or_new(ax, (5.5, 5.5), dpi=80)
+    alone = ax is None
+    fig, ax = axes_or_new(ax, (7.2, 5.4))
     s = float(es.meta.get("pen", {}).get("size", PenSpec().size))
     ax.plot([0, s, s, 0, 0], [0, 0, s, s, 0], color="black", lw=2)
     seen = set()
     for i in range(es.n):
         e = es.experience(i)
         name = e.controller
-        ax.plot(e.pose[:, 0], e.pose[:, 1], color=CONTROLLER_COLOURS[name], lw=0.9, alpha=0.8,
+        ax.plot(e.pose[:, 0], e.pose[:, 1], color=style.CONTROLLER_COLOURS[name], lw=0.9, alpha=0.8,
                 label=None if name in seen else name)  # fmt: skip
         seen.add(name)
     ax.set_xlim(-0.1, s + 0.1)
@@ -240,24 +290,29 @@ def all_paths(es: ExperienceSet, ax: plt.Axes | None = None) -> plt.Figure:
     ax.set_aspect("equal")
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
-    ax.legend(fontsize=8, loc="upper left", framealpha=0.9)
-    ax.set_title(f"Where the robot went in all {es.n} experiences")
+    ax.legend(fontsize=style.SMALL, loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0,
+              title="controller", title_fontsize=style.SMALL)  # fmt: skip
+    ax.set_title(f"Where the robot went in all {es.n} experiences", fontsize=style.TEXT)
+    if alone:
+        fig.tight_layout()
     return fig
 
 
 def parameters(es: ExperienceSet, ax: plt.Axes | None = None) -> plt.Figure:
     """The wheels commands the robot drew, (l, r) as in Figure 1, marked by the name a person
-    would give each command (the ground truth the method never sees)."""
-    from .naming import MOTIONS, name_command
+    would give each command (the ground truth the method never sees), in that name's colour."""
+    from .naming import name_command
 
-    fig, ax = axes_or_new(ax, (6.2, 5.2), dpi=80)
+    alone = ax is None
+    fig, ax = axes_or_new(ax, (7.6, 5.4))
     w = es.indices("wheels")
     names = np.array([name_command(r, l) for r, l in es.params[w]])
     for j, motion in enumerate(MOTIONS):
         mine = names == motion
         if np.any(mine):
-            ax.scatter(es.params[w][mine, 1], es.params[w][mine, 0], s=30, color=OKABE_ITO[j], edgecolor="black",
-                       linewidth=0.4, marker=MARKERS[j], label=f"{motion} ({mine.sum()})")  # fmt: skip
+            ax.scatter(es.params[w][mine, 1], es.params[w][mine, 0], s=34, color=style.motion_colour(motion),
+                       edgecolor="black", linewidth=0.4, marker=style.MARKERS[j],
+                       label=f"{motion} ({mine.sum()})")  # fmt: skip
     lo, hi = es.meta.get("param_range", PARAM_RANGE)
     ax.plot([lo, hi], [lo, hi], ls=":", color="#777777", lw=1)
     ax.axhline(0, color="#dddddd", lw=0.8, zorder=0)
@@ -265,33 +320,47 @@ def parameters(es: ExperienceSet, ax: plt.Axes | None = None) -> plt.Figure:
     ax.set_aspect("equal")
     ax.set_xlabel("left wheel speed l (mm/s)")
     ax.set_ylabel("right wheel speed r (mm/s)")
-    ax.set_title(f"The {len(w)} wheels commands, named by what they should do")
-    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    ax.set_title(f"The {len(w)} wheels commands,\nnamed by what they should do", fontsize=style.TEXT)
+    ax.legend(fontsize=style.SMALL, loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0,
+              title="motion (runs)", title_fontsize=style.SMALL)  # fmt: skip
+    if alone:
+        fig.tight_layout()
     return fig
 
 
 def planned_paths(tasks, results: dict, n: int = 4) -> plt.Figure:
     """The first ``n`` tasks: the pen, the goal disc and each action set's path (plan notebook,
-    ``plan`` command). A path ends with a square where its trial ended."""
+    ``plan`` command). A path ends with a square where its trial ended; the legend sits below
+    each pen, clear of the start and the goal."""
     from .planning import GOAL_RADIUS
 
     n = min(n, len(tasks))
-    fig, axes = plt.subplots(1, n, figsize=(3.6 * n, 3.9), dpi=80, squeeze=False)
+    rows = max(1, len(results))
+    # A fixed layout in inches: square pens, room above for the title lines, below for the legend.
+    side, gap, left, bottom, top = 3.6, 0.35, 0.75, 1.45, 0.3 + 0.2 * (1 + rows)
+    width, height = left + n * side + (n - 1) * gap + 0.2, bottom + side + top
+    fig, axes = plt.subplots(1, n, figsize=(width, height), dpi=style.DPI, squeeze=False, sharex=True, sharey=True)
+    fig.subplots_adjust(left=left / width, right=1 - 0.2 / width, bottom=bottom / height, top=1 - top / height,
+                        wspace=gap / side)  # fmt: skip
     colours = {"learned": "#0072B2", "handcoded": "#009E73", "random": "#D55E00"}
     for k, ax in enumerate(axes[0]):
         task = tasks[k]
         sim = Simulator(seed=task.seed)
         draw_pen(ax, sim, robot=False)
-        ax.add_patch(Circle(task.goal, GOAL_RADIUS, facecolor="#F0E442", edgecolor="black", alpha=0.8, zorder=1))
-        ax.plot(*task.start[:2], "o", color="black", ms=6, zorder=4)
+        ax.add_patch(Circle(task.goal, GOAL_RADIUS, facecolor=style.YELLOW, edgecolor="black", alpha=0.8, zorder=1,
+                            label="goal"))  # fmt: skip
+        ax.plot(*task.start[:2], "o", color="black", ms=7, zorder=4, label="start")
+        lines = [f"task {k}"]
         for name, trials in results.items():
             t = trials[k]
-            ax.plot(t.path[:, 0], t.path[:, 1], color=colours.get(name, "#777777"), lw=1.6, zorder=3,
-                    label=f"{name}: {'reached' if t.success else 'missed'} ({t.time:.0f} s)")  # fmt: skip
-            ax.plot(*t.path[-1, :2], "s", color=colours.get(name, "#777777"), ms=5, zorder=4)
-        ax.legend(fontsize=6.5, loc="upper left", framealpha=0.9)
-        ax.set_title(f"task {k}: start (black dot) to goal (yellow)", fontsize=9)
+            ax.plot(t.path[:, 0], t.path[:, 1], color=colours.get(name, "#777777"), lw=1.8, zorder=3, label=name)
+            ax.plot(*t.path[-1, :2], "s", color=colours.get(name, "#777777"), ms=6, zorder=4)
+            lines.append(f"{name}: {'reached' if t.success else 'missed'} ({t.time:.0f} s)")
+        ax.set_title("\n".join(lines), fontsize=style.TEXT)
         if k:
             ax.set_ylabel("")
-    fig.tight_layout()
+    # One legend for every pen, below them: it hides no start, goal or path.
+    handles, labels = axes[0, 0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="lower center", ncol=min(len(labels), 3), fontsize=style.SMALL,
+               title="the end of a path: a square", title_fontsize=style.SMALL)  # fmt: skip
     return fig

@@ -10,7 +10,6 @@ committed results: nothing is computed but medians, so it redraws at once.
 
 from __future__ import annotations
 
-import io
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -57,8 +56,11 @@ def figure(rows: Sequence[study.Row], factor: str = "k", measure: str = "actions
     import matplotlib.pyplot as plt
 
     data = values(rows, factor, measure)
+    from . import style
+
+    alone = ax is None
     if ax is None:
-        _, ax = plt.subplots(figsize=(7, 3.4))
+        _, ax = plt.subplots(figsize=(8.4, 4.0), dpi=style.DPI)
     rng = np.random.default_rng(0)  # the dots' jitter only
     for j, method in enumerate(study.METHODS):
         pos = np.arange(len(data)) + (j - 0.5) * 0.36
@@ -70,7 +72,11 @@ def figure(rows: Sequence[study.Row], factor: str = "k", measure: str = "actions
     ax.set_xticks(np.arange(len(data)), [lv for lv, _ in data])
     ax.set_xlabel(factor)
     ax.set_ylabel(f"{measure} (one dot per data seed)")
-    ax.legend([plt.Rectangle((0, 0), 1, 1, fc=c) for c in COLOURS], study.METHODS, fontsize=8)
+    ax.legend([plt.Rectangle((0, 0), 1, 1, fc=c) for c in COLOURS], study.METHODS, fontsize=style.SMALL,
+              loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0, title="method",
+              title_fontsize=style.SMALL)  # fmt: skip
+    if alone:
+        ax.figure.tight_layout()
     return ax
 
 
@@ -87,8 +93,8 @@ def summary(rows: Sequence[study.Row], factor: str, measure: str) -> str:
 def StudyPanel(rows: Sequence[study.Row] | None = None):  # noqa: N802 -- builds a widgets.Panel
     """The panel: a factor and a measure; the figure and the medians redraw on every change."""
     import ipywidgets as w
-    import matplotlib.pyplot as plt
 
+    from . import widgets
     from .widgets import Panel
 
     rows = study.read(committed_results()) if rows is None else rows
@@ -98,13 +104,8 @@ def StudyPanel(rows: Sequence[study.Row] | None = None):  # noqa: N802 -- builds
     }
 
     def draw(v: dict) -> str:
-        from IPython.display import Image, display
-
         ax = figure(rows, v["factor"], v["measure"])
-        buf = io.BytesIO()
-        ax.figure.savefig(buf, format="png", dpi=80)
-        plt.close(ax.figure)
-        display(Image(data=buf.getvalue()))
+        widgets._show(ax.figure)  # as every panel shows its figure, at the figure's own dpi
         return summary(rows, v["factor"], v["measure"])
 
     return Panel(controls, draw)

@@ -32,7 +32,7 @@ import ipywidgets as widgets
 import matplotlib.pyplot as plt
 import numpy as np
 
-from . import dtw, figures, plots, report, settings, simulation
+from . import dtw, figures, plots, report, settings, simulation, style
 from . import lsequences as lseq
 from .actions import CORRECTIONS
 from .checks import DiscreteActionsError
@@ -308,9 +308,10 @@ def robot_panel(seed: int = 0) -> Panel:
     def draw(v: dict) -> str:
         run = simulation.wheels_run(v["r"], v["l"], seed=seed)
         samples = run.samples
-        fig = plt.figure(figsize=(11, 4.2), dpi=80)
-        ax = fig.add_axes((0.06, 0.12, 0.28, 0.78))
+        fig = plt.figure(figsize=(12, 5.4), dpi=style.DPI)
+        ax = fig.add_axes((0.06, 0.22, 0.27, 0.66))
         plots.trajectories(run.sim, [run.pose], [f"r={v['r']:g}, l={v['l']:g}"], ax=ax)
+        ax.legend(fontsize=style.SMALL, loc="upper center", bbox_to_anchor=(0.5, -0.14))  # below: the pen is full
         plots.velocity_panels(fig, samples)
         _show(fig)
         return (
@@ -395,18 +396,41 @@ def outcomes_panel(pipe: Pipeline, settings_path: str | os.PathLike = settings.D
 
 
 def figure1_panel(pipe: Pipeline, settings_path: str | os.PathLike = settings.DEFAULT_PATH) -> MethodPanel:
-    """Notebook 06. Choose the experience-selection level; see the paper's Figure 1."""
+    """Notebook 06. Choose the experience-selection level (paper 2.3) and a centroid; see the
+    paper's Figure 1 beside the number of wheels runs selected for each centroid.
+
+    On the shipped data almost every wheels run is distinctive for some centroid at every
+    level, so the default Figure 1 (each run marked by its most significant centroid) barely
+    moves; what the level changes is how many runs each centroid selects (its m in the action
+    test). Pick a centroid to see exactly which runs it selects, the others grey."""
+    base, _ = settings.load_or_default(Path(settings_path))
+    options = [("every centroid (most significant)", None)] + [(f"C{c}", c) for c in range(base.k)]
+    extra = {"centroid": widgets.Dropdown(options=options, value=None, description="show runs of", style=WIDE)}
 
     def view(panel: MethodPanel, result: Result) -> str:
-        _show(figures.figure1(result, panel.pipe.es))
+        c = panel.values["centroid"]
+        k = result.alphabet.k
+        if c is not None and c >= k:
+            raise DiscreteActionsError(f"centroid C{c} is not in this alphabet of k = {k}: choose one of C0-C{k - 1}")
+        fig, (left, right) = plt.subplots(1, 2, figsize=(14, 5.6), dpi=style.DPI,
+                                          gridspec_kw={"width_ratios": [1.35, 1]})  # fmt: skip
+        figures.figure1(result, panel.pipe.es, ax=left, centroid=c)
+        figures.selection_counts(result, ax=right)
+        if c is not None:  # the chosen centroid's bar stands out
+            for j, bar in enumerate(right.patches):
+                bar.set_linewidth(2.5 if j == c else 0.5)
+        fig.tight_layout()
+        _show(fig)
         sel = result.distinctive.selected[result.wheels]
+        level = result.config.experience_alpha
+        chosen = "" if c is None else f"; C{c} ({result.outcome_labels[c]}) selects {int(sel[:, c].sum())} of them"
         return (
-            f"experience alpha = {result.config.experience_alpha}: {int(sel.any(axis=1).sum())} of "
-            f"{len(result.wheels)} wheels runs are distinctive for some centroid, {int(sel.sum())} "
-            f"(run, outcome) pairs in all"
+            f"experience alpha = {level}: {int(sel.any(axis=1).sum())} of {len(result.wheels)} wheels runs are "
+            f"distinctive for some centroid, {int(sel.sum())} (run, centroid) pairs in all{chosen}; "
+            f"{len(result.actions)} actions"
         )
 
-    return MethodPanel(pipe, ("experience_alpha",), view, settings_path)
+    return MethodPanel(pipe, ("experience_alpha",), view, settings_path, extra_controls=extra)
 
 
 def actions_panel(pipe: Pipeline, settings_path: str | os.PathLike = settings.DEFAULT_PATH) -> MethodPanel:
