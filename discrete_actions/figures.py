@@ -24,11 +24,11 @@ import numpy as np
 from matplotlib.patches import Rectangle
 from matplotlib.ticker import MaxNLocator
 
+from . import style
+from .checks import DiscreteActionsError
 from .config import band_label
 from .experiences import ExperienceSet
 from .pipeline import Result
-from . import style
-from .checks import DiscreteActionsError
 from .plots import axes_or_new
 from .robot import CHANNELS
 
@@ -43,9 +43,7 @@ def _style(result: Result, c: int) -> dict:
     return style.centroid_style(c, result.outcome_labels[c])
 
 
-def figure1(
-    result: Result, es: ExperienceSet, ax: plt.Axes | None = None, centroid: int | None = None
-) -> plt.Figure:
+def figure1(result: Result, es: ExperienceSet, ax: plt.Axes | None = None, centroid: int | None = None) -> plt.Figure:
     """Scatter of the wheels experiences' parameters labelled by distinctive centroid (paper 2.3).
 
     By default each run is marked by its most significant distinctive centroid. With
@@ -88,6 +86,17 @@ def figure1(
                  f"(experience alpha = {result.config.experience_alpha})", fontsize=style.TEXT)  # fmt: skip
     ax.legend(fontsize=style.SMALL, loc="upper left", bbox_to_anchor=(1.02, 1.0), title="centroid (runs)",
               title_fontsize=style.SMALL, borderaxespad=0)  # fmt: skip
+    fig.tight_layout()
+    return fig
+
+
+def figure1_side_by_side(results: Sequence[Result], es: ExperienceSet) -> plt.Figure:
+    """``figure1`` of several results (notebook 06: the paper's method beside the default) on
+    one pair of wheel-speed axes, so the panels compare point for point."""
+    fig, axes = plt.subplots(1, len(results), figsize=(7.4 * len(results), 5.6), dpi=style.DPI, squeeze=False,
+                             sharex=True, sharey=True)  # fmt: skip
+    for ax, result in zip(axes[0], results):
+        figure1(result, es, ax=ax)
     fig.tight_layout()
     return fig
 
@@ -200,7 +209,8 @@ def pipeline_diagram(ax: plt.Axes | None = None) -> plt.Figure:
     n = len(PIPELINE_STEPS)
     for i, (name, what, nb) in enumerate(PIPELINE_STEPS):
         x = i * 2.0
-        ax.add_patch(plt.Rectangle((x, 0.9), 1.6, 1.0, facecolor=style.OKABE_ITO[i % len(style.OKABE_ITO)], alpha=0.3, edgecolor="black"))
+        colour = style.OKABE_ITO[i % len(style.OKABE_ITO)]
+        ax.add_patch(plt.Rectangle((x, 0.9), 1.6, 1.0, facecolor=colour, alpha=0.3, edgecolor="black"))
         ax.text(x + 0.8, 1.4, name, ha="center", va="center", fontsize=style.TEXT, fontweight="bold")
         ax.text(x + 0.8, 0.5, what, ha="center", va="center", fontsize=style.SMALL)
         ax.text(x + 0.8, 2.1, f"notebook {nb}", ha="center", va="center", fontsize=style.SMALL, color="#555555")
@@ -465,8 +475,9 @@ def sweep_distributions(rows: Sequence, shuffle: int = 0) -> plt.Figure:
         for y, m in enumerate(methods):
             vals = np.array([np.nan if getattr(r, field) is None else getattr(r, field) for r in mine if r.method == m])
             vals = vals[np.isfinite(vals)]
-            ax.scatter(vals, y + rng.uniform(-0.12, 0.12, len(vals)), s=30, color=style.OKABE_ITO[y % len(style.OKABE_ITO)],
-                       edgecolor="black", linewidth=0.4, zorder=3)  # fmt: skip
+            colour = style.OKABE_ITO[y % len(style.OKABE_ITO)]
+            ax.scatter(vals, y + rng.uniform(-0.12, 0.12, len(vals)), s=30, color=colour, edgecolor="black",
+                       linewidth=0.4, zorder=3)  # fmt: skip
             if len(vals):
                 ax.plot([np.median(vals)] * 2, [y - 0.3, y + 0.3], color="black", lw=2, zorder=4)
         ax.set_yticks(range(len(methods)), methods if ax is axes[0, 0] else [""] * len(methods))

@@ -203,6 +203,7 @@ def animate_run(sim: Simulator, r: float, l: float, seconds: float = 8.0, every:
                     bbox={"facecolor": "white", "edgecolor": "none", "alpha": 0.8})  # fmt: skip
     fig.tight_layout()
     plt.close(fig)
+
     def update(k: int):
         pose, objects = frames[k]
         robot.set_xy(_robot_outline(pose, sim))

@@ -105,7 +105,7 @@ def StudyPanel(rows: Sequence[study.Row] | None = None):  # noqa: N802 -- builds
 
     def draw(v: dict) -> str:
         ax = figure(rows, v["factor"], v["measure"])
-        widgets._show(ax.figure)  # as every panel shows its figure, at the figure's own dpi
+        widgets._show(ax.figure)  # noqa: SLF001 -- the panels' one way to show a figure, at its own dpi
         return summary(rows, v["factor"], v["measure"])
 
     return Panel(controls, draw)

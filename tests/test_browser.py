@@ -12,6 +12,7 @@ Under ``CI=true`` a missing Chromium or Playwright is a failure; elsewhere the t
 from __future__ import annotations
 
 import contextlib
+import html
 import json
 import os
 import re
@@ -68,8 +69,10 @@ def lab(tmp_path_factory):
     base = tmp_path_factory.mktemp("lab")
     work = base / "notebooks"
     work.mkdir()
-    for name in ("01_the_robot.ipynb", "03_dynamic_time_warping.ipynb", "04_the_alphabet.ipynb",
-                 "07_discrete_actions.ipynb", "10_what_the_method_can_and_cannot_tell.ipynb"):  # fmt: skip
+    for name in ("01_the_robot.ipynb", "02_collecting_experiences.ipynb", "03_dynamic_time_warping.ipynb",
+                 "04_the_alphabet.ipynb", "05_distinctive_outcomes.ipynb", "06_distinctive_experiences.ipynb",
+                 "07_discrete_actions.ipynb", "08_ground_truth_and_null_data.ipynb",
+                 "09_planning_with_actions.ipynb", "10_what_the_method_can_and_cannot_tell.ipynb"):  # fmt: skip
         shutil.copy(ROOT / "notebooks" / name, work / name)
     config = base / "config"
     (config / "labconfig").mkdir(parents=True)
@@ -322,4 +325,114 @@ def test_study_panel_follows_factor_and_measure(lab, browser):
     panel.locator("select").nth(1).select_option(label="recall")
     wait_for_message(page, panel, expect[("L", "recall")])
     assert image(panel) not in (first, second)
+    page.close()
+
+
+# -- one control per remaining panel (issue #18, "Every control acts") -------------------------
+def _text(panel) -> str:
+    """A panel's message as the browser shows it (the library's HTML without its tags)."""
+    return html.unescape(re.sub("<[^>]+>", "", panel.message.value))
+
+
+def _wait_for_change(page, panel, old_message: str, old_image: str, timeout: float = 120.0) -> None:
+    deadline = time.time() + timeout
+    while time.time() < deadline:
+        if message(panel) != old_message and image(panel) not in (old_image, ""):
+            return
+        page.wait_for_timeout(250)
+    assert message(panel) != old_message and image(panel) != old_image
+
+
+def test_experience_panel_follows_its_slider(lab, browser):
+    url, _ = lab
+    es = load_shipped()
+    expected = {i: f"experience {i} of {es.n}: {es.controller[i]}, {es.durations[i]:.1f} s" for i in (0, 1)}
+    page = open_and_run(browser, url, "02_collecting_experiences.ipynb")
+    panel = panel_of(page, "experience")
+    wait_for_message(page, panel, expected[0])
+    first = image(panel)
+    handle = slider(panel, "experience").locator(".noUi-handle")
+    handle.focus()
+    handle.press("ArrowRight")
+    wait_for_message(page, panel, expected[1])
+    assert image(panel) != first
+    page.close()
+
+
+def test_outcomes_panel_follows_alpha(lab, browser, tmp_path):
+    url, _ = lab
+    local = widgets.outcomes_panel(Pipeline(load_shipped()), settings_path=tmp_path / "none.json")
+    first_text = _text(local)
+    local.set_values(alpha=0.02)
+    second_text = _text(local)
+    assert first_text != second_text
+    page = open_and_run(browser, url, "05_distinctive_outcomes.ipynb")
+    panel = panel_of(page, "test")
+    wait_for_message(page, panel, first_text)
+    first = image(panel)
+    handle = slider(panel, "alpha").locator(".noUi-handle")
+    handle.focus()
+    handle.press("ArrowRight")  # 0.01 -> 0.02
+    wait_for_message(page, panel, second_text)
+    assert image(panel) != first
+    page.close()
+
+
+def test_figure1_panel_follows_the_level_and_the_centroid(lab, browser, tmp_path):
+    """Notebook 06: the experience-selection level changes the runs counted per centroid; the
+    centroid menu greys every run that centroid does not select."""
+    url, _ = lab
+    local = widgets.figure1_panel(Pipeline(load_shipped()), settings_path=tmp_path / "none.json")
+    texts = [_text(local)]
+    local.set_values(experience_alpha=0.1)
+    texts.append(_text(local))
+    local.set_values(centroid=5)
+    texts.append(_text(local))
+    assert len(set(texts)) == 3
+    page = open_and_run(browser, url, "06_distinctive_experiences.ipynb")
+    panel = panel_of(page, "experience alpha")
+    wait_for_message(page, panel, texts[0])
+    first = image(panel)
+    handle = slider(panel, "experience alpha").locator(".noUi-handle")
+    handle.focus()
+    handle.press("ArrowRight")  # 0.05 -> 0.1
+    wait_for_message(page, panel, texts[1])
+    second = image(panel)
+    assert second != first
+    panel.locator("select").select_option(label="C5")
+    wait_for_message(page, panel, texts[2])
+    assert image(panel) not in (first, second)
+    panel.screenshot(path=str(SHOTS / "figure1_panel.png"))
+    page.close()
+
+
+def test_null_panel_follows_alpha(lab, browser):
+    url, _ = lab
+    page = open_and_run(browser, url, "08_ground_truth_and_null_data.ipynb")
+    panel = panel_of(page, "alpha")
+    deadline = time.time() + 120
+    while "alpha = 0.01:" not in message(panel) and time.time() < deadline:
+        page.wait_for_timeout(250)
+    old_message, old_image = message(panel), image(panel)
+    assert "alpha = 0.01:" in old_message
+    handle = slider(panel, "alpha").locator(".noUi-handle")
+    handle.focus()
+    handle.press("ArrowRight")  # 0.01 -> 0.02: the 20 null data sets are tested again
+    _wait_for_change(page, panel, old_message, old_image, timeout=300)
+    assert "alpha = 0.02:" in message(panel)
+    page.close()
+
+
+def test_plan_panel_follows_the_action_set(lab, browser):
+    url, _ = lab
+    page = open_and_run(browser, url, "09_planning_with_actions.ipynb")
+    panel = panel_of(page, "goal x")
+    deadline = time.time() + 120
+    while not message(panel).startswith("learned actions:") and time.time() < deadline:
+        page.wait_for_timeout(250)
+    old_message, old_image = message(panel), image(panel)
+    assert old_message.startswith("learned actions:")
+    panel.locator("button", has_text=re.compile("^handcoded$")).click()
+    _wait_for_change(page, panel, old_message, old_image)
+    assert message(panel).startswith("handcoded actions:")
     page.close()

@@ -39,14 +39,16 @@ TOL = 1.0  # pixels: an extent may touch the figure's edge
 # -- the checks ------------------------------------------------------------------------------
 def _texts(fig: plt.Figure) -> list[Text]:
     """The texts ``fig`` draws: an axis makes tick labels for ticks outside its view too, and
-    draws only those inside (``Axis._update_ticks``)."""
+    draws only those inside its view interval."""
     ticks, drawn = set(), set()
     for ax in fig.axes:
-        for axis in ax._axis_map.values():
+        for axis in (ax.xaxis, ax.yaxis):
+            lo, hi = sorted(axis.get_view_interval())
+            eps = 1e-9 * max(1.0, abs(hi - lo))
             for tick in axis.get_major_ticks() + axis.get_minor_ticks():
                 ticks.update((tick.label1, tick.label2))
-            if ax.axison:  # an axes drawn with axis("off") draws no tick at all
-                for tick in axis._update_ticks():
+                # an axes drawn with axis("off") draws no tick at all
+                if ax.axison and lo - eps <= tick.get_loc() <= hi + eps:
                     drawn.update((tick.label1, tick.label2))
     return [
         t
@@ -119,8 +121,9 @@ def world():
     sim.place(*task.start)
     trial = planning.run_trial(sim, "handcoded", planning.handcoded_models(), task.goal, time_limit=20)
     rows = [
-        SimpleNamespace(shuffle=0, method=m, data_seed=s, actions=a, names=a - 1, experience_purity=0.8,
-                        recall=0.5)  # fmt: skip
+        SimpleNamespace(
+            shuffle=0, method=m, data_seed=s, actions=a, names=a - 1, experience_purity=0.8, recall=0.5
+        )  # fmt: skip
         for m in ("paper", "all-centroids")
         for s, a in ((0, 3), (1, 4), (2, 5))
     ]
@@ -135,8 +138,13 @@ def _sample(es):
 RECIPES = {
     figures.figure1: lambda w: figures.figure1(w.result, w.es),
     figures.figure2: lambda w: figures.figure2(w.result),
+    figures.figure1_side_by_side: lambda w: figures.figure1_side_by_side(
+        [w.result, w.pipe.run(CHEAP.replace(method="paper"))], w.es
+    ),
     figures.pipeline_diagram: lambda w: figures.pipeline_diagram(),
-    figures.dtw_alignment: lambda w: figures.dtw_alignment(w.result.alphabet.centroids[0], w.result.alphabet.centroids[1], band=3),
+    figures.dtw_alignment: lambda w: figures.dtw_alignment(
+        w.result.alphabet.centroids[0], w.result.alphabet.centroids[1], band=3
+    ),
     figures.centroids: lambda w: figures.centroids(w.result),
     figures.token_strip: lambda w: figures.token_strip(w.result, w.es, int(w.result.wheels[0])),
     figures.outcome_shares: lambda w: figures.outcome_shares(w.result, w.es),
@@ -178,9 +186,10 @@ NOT_FIGURES = {
 
 
 def _animation_frame(anim):
-    anim._func(0)
-    anim._func(3)  # a frame after the first: the path and the time stamp have moved
-    return anim._fig
+    # FuncAnimation keeps its frame function and figure private; one frame needs both.
+    anim._func(0)  # noqa: SLF001
+    anim._func(3)  # noqa: SLF001 -- a later frame: the path and the time stamp have moved
+    return anim._fig  # noqa: SLF001
 
 
 def _public(module) -> set:
