@@ -162,7 +162,9 @@ def traces(samples: np.ndarray, title: str = "Sensor traces", sonar: np.ndarray 
     """The five recorded channels (and optionally the sonars, each named by its heading) of one
     run against time."""
     n = len(CHANNELS) + (sonar is not None)
-    fig, axes = plt.subplots(n, 1, figsize=(10, 1.6 * n + 0.6), sharex=True, dpi=style.DPI)
+    ratios = [1.0] * len(CHANNELS) + [1.8] * (sonar is not None)  # the sonars' panel holds seven lines
+    fig, axes = plt.subplots(n, 1, figsize=(10, 1.5 * sum(ratios) + 0.6), sharex=True, dpi=style.DPI,
+                             gridspec_kw={"height_ratios": ratios})  # fmt: skip
     t = np.arange(len(samples)) * DT
     for ax, name, unit, col in zip(axes, CHANNELS, CHANNEL_UNITS, samples.T):
         ax.plot(t, col, color="#0072B2", lw=1)
