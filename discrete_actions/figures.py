@@ -401,8 +401,8 @@ def null_distribution(
     ax.set_ylabel("randomizations")
     floor = 1 / (len(t.null_D) + 1)
     p = f"p = {t.p_value:.2g}" + (" (floor 1/(R + 1))" if np.isclose(t.p_value, floor) else "")
-    own = f"C{centroid} ({result.outcome_labels[centroid]}): m = {t.m}, {p}"
-    ax.set_title(own if title is None else f"{title}:\n{own}", fontsize=style.TEXT)
+    own = f"C{centroid} ({result.outcome_labels[centroid]}): m = {t.m},\n{p}"
+    ax.set_title(own if title is None else f"{title}: {own}", fontsize=style.TEXT)
     ax.legend(fontsize=style.SMALL, loc="upper center", bbox_to_anchor=(0.5, -0.22), ncol=2)
     if alone:
         fig.tight_layout()
