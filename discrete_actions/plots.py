@@ -197,10 +197,14 @@ def animate_run(sim: Simulator, r: float, l: float, seconds: float = 8.0, every:
         sim.step(r, l)
     # 4.8 in at 100 dpi: 480 px frames, legible on a projector and still small to embed.
     fig, ax = plt.subplots(figsize=(4.8, 4.8), dpi=style.DPI)
+    from .naming import name_command
+
     patches = draw_pen(ax, sim, robot=False)
-    robot = draw_robot(ax, frames[0][0], sim)
-    (path,) = ax.plot([], [], color="#0072B2", lw=1.5)
-    ax.set_title(f"wheels(r={r:g}, l={l:g}) mm/s", fontsize=style.TEXT)
+    motion = name_command(r, l)  # the robot and its path in its motion's colour, as in every figure
+    colour = style.motion_colour(motion)
+    robot = draw_robot(ax, frames[0][0], sim, color=colour)
+    (path,) = ax.plot([], [], color=colour, lw=1.5)
+    ax.set_title(f"wheels(r={r:g}, l={l:g}) mm/s: {motion}", fontsize=style.TEXT)
     clock = ax.text(0.03, 0.97, "t = 0.0 s", transform=ax.transAxes, ha="left", va="top", fontsize=style.TEXT,
                     bbox={"facecolor": "white", "edgecolor": "none", "alpha": 0.8})  # fmt: skip
     fig.tight_layout()
