@@ -101,24 +101,48 @@ def test_every_panel_is_here():
     assert made | {"StudyPanel"} == set(_makers(None, None, None))
 
 
+def silent_controls(panel, screen: Screen) -> list[str]:
+    """Move each control of ``panel`` in turn; the ones after which nothing a student sees
+    changed (no figure pixel, no message, no printed text), or that gave an error."""
+    before = screen.take(panel)
+    assert before[0], "the panel drew no figure"
+    assert "#B00020" not in before[1], before[1]
+    assert sorted(map(id, _controls(panel))) == sorted(map(id, panel.controls.values())), "a control not in .controls"
+    silent = []
+    for field, w in panel.controls.items():
+        old = w.value
+        w.value = _moved(w)
+        after = screen.take(panel)
+        if "#B00020" in after[1]:
+            silent.append(f"{field} {old!r} -> {w.value!r} gave an error: {after[1]}")
+        elif after == before:
+            silent.append(f"moving {field} from {old!r} to {w.value!r} changed nothing a student sees")
+        before = after
+    return silent
+
+
 @pytest.mark.parametrize("name", sorted(_makers(None, None, None)))
 def test_every_control_changes_the_output(name, pipe, task, tmp_path, monkeypatch, capsys):
     path = tmp_path / "s.json"
     settings.save(START, path)
     screen = Screen(monkeypatch, capsys)
     panel = _makers(pipe, task, path)[name]()
-    before = screen.take(panel)
-    assert before[0], f"{name} drew no figure"
-    assert "#B00020" not in before[1], before[1]
-    assert sorted(map(id, _controls(panel))) == sorted(map(id, panel.controls.values())), "a control not in .controls"
-    for field, w in panel.controls.items():
-        old = w.value
-        w.value = _moved(w)
-        after = screen.take(panel)
-        assert "#B00020" not in after[1], f"{name}: {field} {old!r} -> {w.value!r}: {after[1]}"
-        changed = [what for what, a, b in zip(("figure", "message", "text"), before, after) if a != b]
-        assert changed, f"{name}: moving {field} from {old!r} to {w.value!r} changed nothing a student sees"
-        before = after
+    assert silent_controls(panel, screen) == []
+
+
+def test_a_control_that_does_nothing_is_caught(monkeypatch, capsys):
+    """The check itself: a panel whose second control never reaches its picture is reported."""
+    screen = Screen(monkeypatch, capsys)
+
+    def draw(v: dict) -> str:
+        fig, ax = plt.subplots()
+        ax.plot([0, 1], [0, v["slope"]])
+        screen.show(fig)  # what widgets._show is while the screen watches
+        return f"slope {v['slope']}"
+
+    controls = {"slope": widgets.int_slider("slope", 1, 0, 5), "ignored": widgets.int_slider("ignored", 1, 0, 5)}
+    found = silent_controls(widgets.Panel(controls, draw), screen)
+    assert len(found) == 1 and found[0].startswith("moving ignored from 1 to 2")
 
 
 @pytest.mark.parametrize("name", ["alphabet_panel", "actions_panel"])

@@ -222,7 +222,6 @@ def test_figure2_says_when_p_is_at_its_floor(world):
     floor = 1 / (world.result.config.randomizations + 1)
     at_floor = [a for a in world.result.actions if np.isclose(a.p_value, floor)]
     assert at_floor, "the planted set's clearest action sits at the floor"
-    assert "p < " not in text or "floor" in text
     assert "floor" in text and f"{floor:.2g}" in text
 
 
