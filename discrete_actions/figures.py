@@ -91,11 +91,12 @@ def figure1(result: Result, es: ExperienceSet, ax: plt.Axes | None = None, centr
 
 
 def figure1_side_by_side(results: Sequence[Result], es: ExperienceSet) -> plt.Figure:
-    """``figure1`` of several results (notebook 06: the paper's method beside the default) on
-    one pair of wheel-speed axes, so the panels compare point for point."""
-    fig, axes = plt.subplots(1, len(results), figsize=(7.4 * len(results), 5.6), dpi=style.DPI, squeeze=False,
+    """``figure1`` of several results (notebook 06: the paper's method and the default), one
+    above the other (side by side they would be too wide for a notebook) on shared wheel-speed
+    axes, so the panels compare point for point."""
+    fig, axes = plt.subplots(len(results), 1, figsize=(7.6, 5.4 * len(results)), dpi=style.DPI, squeeze=False,
                              sharex=True, sharey=True)  # fmt: skip
-    for ax, result in zip(axes[0], results):
+    for ax, result in zip(axes[:, 0], results):
         figure1(result, es, ax=ax)
     fig.tight_layout()
     return fig
@@ -137,7 +138,7 @@ def _p_text(result: Result, a) -> str:
     return text
 
 
-def figure2(result: Result, max_cols: int = 4) -> plt.Figure:
+def figure2(result: Result, max_cols: int = 3) -> plt.Figure:
     """One panel per discrete action: p(C | cell), significant cells outlined (paper 3.2)."""
     acts = result.actions
     if not acts:
@@ -150,11 +151,16 @@ def figure2(result: Result, max_cols: int = 4) -> plt.Figure:
     rows = math.ceil(len(acts) / cols)
     # A fixed layout (not "constrained"): the widgets redraw this figure, and the layout
     # engine was most of the drawing time.
-    width, height = 3.6 * cols + 1.6, 3.8 * rows + 1.3
+    width, height = 2.6 * cols + 1.8, 3.1 * rows + 1.9
     fig, axes = plt.subplots(rows, cols, figsize=(width, height), squeeze=False, dpi=style.DPI, sharex=True,
                              sharey=True)  # fmt: skip
     fig.subplots_adjust(
-        left=1.0 / width, right=1 - 1.5 / width, bottom=0.7 / height, top=1 - 1.6 / height, wspace=0.3, hspace=0.6
+        left=0.95 / width,
+        right=1 - 1.25 / width,
+        bottom=0.6 / height,
+        top=1 - 1.95 / height,
+        wspace=0.25,
+        hspace=0.75,
     )
     grid = result.grid
     G, lo, hi = grid.G, grid.lo, grid.hi
@@ -163,6 +169,8 @@ def figure2(result: Result, max_cols: int = 4) -> plt.Figure:
     for i, (ax, a) in enumerate(zip(axes.flat, acts)):
         rate = result.tests[a.centroid].rate.reshape(G, G)  # rows: r, columns: l
         im = ax.imshow(rate, origin="lower", extent=(lo, hi, lo, hi), cmap="Greys", vmin=0, vmax=1)
+        ax.xaxis.set_major_locator(MaxNLocator(4, steps=[1, 2, 5, 10]))  # few ticks: the panels are narrow
+        ax.yaxis.set_major_locator(MaxNLocator(4, steps=[1, 2, 5, 10]))
         for cell in a.cells:
             ax.add_patch(Rectangle((cell.l[0], cell.r[0]), cell_w, cell_w, fill=False, edgecolor="#D55E00", lw=2.5))
         ax.plot([lo, hi], [lo, hi], ls=":", color="#0072B2", lw=1)
@@ -181,14 +189,16 @@ def figure2(result: Result, max_cols: int = 4) -> plt.Figure:
             ax.xaxis.set_tick_params(labelbottom=False)
     for ax in list(axes.flat)[len(acts) :]:
         ax.axis("off")
-    cax = fig.add_axes((1 - 1.1 / width, 0.7 / height, 0.2 / width, 1 - 2.3 / height))
+    cax = fig.add_axes((1 - 0.95 / width, 0.6 / height, 0.18 / width, 1 - 2.55 / height))
     fig.colorbar(im, cax=cax, label="p(C | cell)")
     cfg = result.config
-    note = (f"\nfloor: no randomization of R = {cfg.randomizations} reached D, so p is the smallest the test "
-            f"gives, 1/(R + 1) = {1 / (cfg.randomizations + 1):.2g}") if floor else ""  # fmt: skip
-    fig.suptitle(f"Figure 2 ({cfg.method_label} method): discrete actions at alpha = {cfg.alpha}, correction: "
-                 f"{cfg.correction}, G = {grid.G}\n(darker = outcome more likely; outlined = significant cell)"
-                 f"{note}", fontsize=style.TITLE)  # fmt: skip
+    lines = [f"Figure 2 ({cfg.method_label} method): discrete actions",
+             f"alpha = {cfg.alpha}, correction: {cfg.correction}, G = {grid.G}",
+             "darker = outcome more likely; outlined = significant cell"]  # fmt: skip
+    if floor:
+        lines.append(f"floor: no randomization of R = {cfg.randomizations} reached D, so p is")
+        lines.append(f"the smallest the test gives, 1/(R + 1) = {1 / (cfg.randomizations + 1):.2g}")
+    fig.suptitle("\n".join(lines), fontsize=style.TEXT, y=1 - 0.1 / height, va="top")
     return fig
 
 
@@ -205,23 +215,29 @@ PIPELINE_STEPS = (
 
 def pipeline_diagram(ax: plt.Axes | None = None) -> plt.Figure:
     """The method as one picture: its steps left to right, with the notebook of each."""
-    fig, ax = axes_or_new(ax, (13, 3.0))
+    fig, ax = axes_or_new(ax, (9.4, 5.0))
     n = len(PIPELINE_STEPS)
+    per_row = 3  # two rows of three: one row of six is too wide to read in a notebook
     for i, (name, what, nb) in enumerate(PIPELINE_STEPS):
-        x = i * 2.0
+        x, y = (i % per_row) * 2.2, 2.6 * (1 - i // per_row)
         colour = style.OKABE_ITO[i % len(style.OKABE_ITO)]
-        ax.add_patch(plt.Rectangle((x, 0.9), 1.6, 1.0, facecolor=colour, alpha=0.3, edgecolor="black"))
-        ax.text(x + 0.8, 1.4, name, ha="center", va="center", fontsize=style.TEXT, fontweight="bold")
-        ax.text(x + 0.8, 0.5, what, ha="center", va="center", fontsize=style.SMALL)
-        ax.text(x + 0.8, 2.1, f"notebook {nb}", ha="center", va="center", fontsize=style.SMALL, color="#555555")
-        if i < n - 1:
-            ax.annotate("", xy=(x + 2.0, 1.4), xytext=(x + 1.6, 1.4), arrowprops={"arrowstyle": "->", "lw": 1.5})
-    ax.text(2 * n - 0.4, -0.3, "notebook 08: checked against the simulator's truth and shuffled data",
-            ha="right", fontsize=style.SMALL, color="#555555")  # fmt: skip
-    ax.set_xlim(-0.2, 2 * n - 0.2)
-    ax.set_ylim(-0.5, 2.4)
+        ax.add_patch(plt.Rectangle((x, y + 0.9), 1.7, 1.0, facecolor=colour, alpha=0.3, edgecolor="black"))
+        ax.text(x + 0.85, y + 1.4, name, ha="center", va="center", fontsize=style.TEXT, fontweight="bold")
+        ax.text(x + 0.85, y + 0.5, what, ha="center", va="center", fontsize=style.SMALL)
+        ax.text(x + 0.85, y + 2.1, f"notebook {nb}", ha="center", va="center", fontsize=style.SMALL, color="#555555")
+        if i < n - 1 and i % per_row < per_row - 1:
+            ax.annotate(
+                "", xy=(x + 2.2, y + 1.4), xytext=(x + 1.7, y + 1.4), arrowprops={"arrowstyle": "->", "lw": 1.5}
+            )
+        elif i < n - 1:  # from the end of the first row to the start of the second
+            ax.annotate("", xy=(0.85, y - 0.7), xytext=(x + 0.85, y + 0.9),
+                        arrowprops={"arrowstyle": "->", "lw": 1.5, "connectionstyle": "arc3,rad=-0.1"})  # fmt: skip
+    ax.text(3 * 2.2 - 0.5, -0.35, "notebook 08: checked against the simulator's truth\nand shuffled data",
+            ha="right", va="center", fontsize=style.SMALL, color="#555555")  # fmt: skip
+    ax.set_xlim(-0.2, 3 * 2.2 - 0.3)
+    ax.set_ylim(-0.8, 5.1)
     ax.axis("off")
-    ax.set_title("The method, step by step (the wheels parameters enter only at the last step)", fontsize=style.TITLE)
+    ax.set_title("The method, step by step\n(the wheels parameters enter only at the last step)", fontsize=style.TITLE)
     fig.tight_layout()
     return fig
 
@@ -235,7 +251,7 @@ def dtw_alignment(x: np.ndarray, y: np.ndarray, band: int | None = None, channel
 
     path, dist = dtw.path(x, y, band)
     euclid = float(np.linalg.norm(x - y))
-    fig, (left, right) = plt.subplots(1, 2, figsize=(12, 4.4), dpi=style.DPI, gridspec_kw={"width_ratios": [2.0, 1]})
+    fig, (left, right) = plt.subplots(1, 2, figsize=(9.6, 4.4), dpi=style.DPI, gridspec_kw={"width_ratios": [1.6, 1]})
     t = np.arange(len(x))
     gap = 1.2 * (np.ptp(np.r_[x[:, channel], y[:, channel]]) or 1.0)
     for i, j in path[:: max(1, len(path) // 60)]:
@@ -245,7 +261,7 @@ def dtw_alignment(x: np.ndarray, y: np.ndarray, band: int | None = None, channel
     left.set_xlabel("sample (10 ms each)")
     left.set_ylabel(f"{CHANNELS[channel].replace('_', ' ')} (scaled)")
     left.legend(fontsize=style.SMALL, loc="upper center", bbox_to_anchor=(0.5, -0.18), ncol=2)
-    left.set_title(f"DTW = {dist:.2f}, Euclidean = {euclid:.2f}  (grey: matched samples)", fontsize=style.TEXT)
+    left.set_title(f"DTW = {dist:.2f}, Euclidean = {euclid:.2f}\n(grey: matched samples)", fontsize=style.TEXT)
     cost = ((x[:, None, :] - y[None, :, :]) ** 2).sum(axis=-1)
     im = right.imshow(cost, origin="lower", cmap="Greys", aspect="equal")
     fig.colorbar(im, ax=right, label="squared distance", shrink=0.85)
@@ -271,7 +287,7 @@ CENTROID_ROWS = (
 )
 
 
-def centroids(result: Result, max_cols: int = 8) -> plt.Figure:
+def centroids(result: Result, max_cols: int = 4) -> plt.Figure:
     """The alphabet drawn as the sensor patterns it is (paper 2.2): one column per centroid,
     one row per kind of channel, in physical units, each named by its measured velocities and
     drawn in its name's colour (``style``), its marker beside its name."""
@@ -319,7 +335,7 @@ def token_strip(result: Result, es: ExperienceSet, i: int) -> plt.Figure:
     stride = result.config.stride or L
     mine = result.window_labels[result.window_owner == i]
     t = np.arange(len(e.samples)) * es.dt
-    fig, (top, strip) = plt.subplots(2, 1, figsize=(10, 4.4), dpi=style.DPI, sharex=True,
+    fig, (top, strip) = plt.subplots(2, 1, figsize=(9.6, 4.6), dpi=style.DPI, sharex=True,
                                      gridspec_kw={"height_ratios": [3, 1]})  # fmt: skip
     # Two units, two axes: translational in mm/s on the left, rotational in deg/s on the right.
     top.plot(t, e.samples[:, 3], color=style.SERIES[0], lw=1.2)
@@ -363,7 +379,7 @@ def outcome_shares(result: Result, es: ExperienceSet, name: str = "wheels", ax: 
     signs = result.signs[row]
     k = len(inside)
     x = np.arange(k)
-    fig, ax = axes_or_new(ax, (max(7.5, 0.95 * k + 3), 4.0))
+    fig, ax = axes_or_new(ax, (min(style.MAX_WIDTH, max(7.5, 0.95 * k + 3)), 4.0))
     ax.bar(x - 0.2, inside, 0.4, color="#0072B2", label=f"p(C | {name})")
     ax.bar(x + 0.2, outside, 0.4, color="#bbbbbb", label=f"p(C | not {name})")
     top = max(inside.max(), outside.max())
@@ -371,7 +387,8 @@ def outcome_shares(result: Result, es: ExperienceSet, name: str = "wheels", ax: 
         ax.text(c, top * 1.08, signs[c].replace("-", "\u2212"), ha="center", fontsize=13, fontweight="bold",
                 color={"+": "#009E73", "-": "#D55E00"}.get(signs[c], "#777777"))  # fmt: skip
     ax.set_ylim(0, top * 1.22)
-    ax.set_xticks(x, [f"C{c}\n{lab}" for c, lab in enumerate(result.outcome_labels)], fontsize=style.SMALL)
+    ax.set_xticks(x, [f"C{c}\n{lab}" for c, lab in enumerate(result.outcome_labels)], fontsize=style.SMALL,
+                  rotation=0 if k <= 7 else 35, ha="center" if k <= 7 else "right")  # fmt: skip
     ax.set_ylabel("share of windows")
     cfg = result.config
     ax.set_title(f"Outcomes of {name} ({cfg.test} test, alpha = {cfg.alpha}):\n+ caused, \u2212 avoided, 0 neutral",
@@ -412,7 +429,8 @@ def null_distribution(
 def null_distributions(results: dict[str, Result], centroid: int) -> plt.Figure:
     """``null_distribution`` of ``centroid`` side by side for several results, each panel
     titled by its key (notebook 07: the real parameters beside shuffled ones), on one D axis."""
-    fig, axes = plt.subplots(1, len(results), figsize=(5.6 * len(results), 4.2), dpi=style.DPI, squeeze=False,
+    fig, axes = plt.subplots(1, len(results), figsize=(min(style.MAX_WIDTH, 4.8 * len(results)), 4.4), dpi=style.DPI,
+                             squeeze=False,
                              sharex=True)  # fmt: skip
     for ax, (name, result) in zip(axes[0], results.items()):
         null_distribution(result, centroid, ax=ax, title=name)
@@ -435,7 +453,8 @@ def inertia(ks: Sequence[int], inertias: Sequence[float], ax: plt.Axes | None = 
 def null_counts(found: dict[str, np.ndarray], real: dict[str, int] | None = None) -> plt.Figure:
     """How many actions each shuffled data set gave, per correction (one histogram each), with
     the number the real data give under the same correction."""
-    fig, axes = plt.subplots(1, len(found), figsize=(3.8 * len(found), 3.9), dpi=style.DPI, sharey=True,
+    fig, axes = plt.subplots(1, len(found), figsize=(min(style.MAX_WIDTH, 3.2 * len(found)), 3.9), dpi=style.DPI,
+                             sharey=True,
                              sharex=True, squeeze=False)  # fmt: skip
     real = real or {}
     top = max(int(max(v.max() for v in found.values())), *real.values(), 1)
@@ -468,8 +487,8 @@ def sweep_distributions(rows: Sequence, shuffle: int = 0) -> plt.Figure:
     ``shuffle`` 0 is the real data; a shuffle's rows are the null data sets."""
     mine = [r for r in rows if r.shuffle == shuffle]
     methods = sorted({r.method for r in mine}, key=lambda m: (m != "paper", m))  # the paper's first
-    fig, axes = plt.subplots(1, len(SWEEP_MEASURES), figsize=(3.4 * len(SWEEP_MEASURES), 0.6 * len(methods) + 2.6),
-                             dpi=style.DPI, squeeze=False)  # fmt: skip
+    fig, grid = plt.subplots(2, 2, figsize=(9.4, 2 * (0.5 * len(methods) + 1.6) + 0.5), dpi=style.DPI)
+    axes = grid.reshape(1, -1)  # the four measures in reading order
     rng = np.random.default_rng(0)  # jitter only, so that equal values stay visible
     for ax, (field, text) in zip(axes[0], SWEEP_MEASURES):
         for y, m in enumerate(methods):
@@ -480,7 +499,7 @@ def sweep_distributions(rows: Sequence, shuffle: int = 0) -> plt.Figure:
                        linewidth=0.4, zorder=3)  # fmt: skip
             if len(vals):
                 ax.plot([np.median(vals)] * 2, [y - 0.3, y + 0.3], color="black", lw=2, zorder=4)
-        ax.set_yticks(range(len(methods)), methods if ax is axes[0, 0] else [""] * len(methods))
+        ax.set_yticks(range(len(methods)), methods if ax in (axes[0, 0], axes[0, 2]) else [""] * len(methods))
         ax.set_ylim(-0.6, len(methods) - 0.4)
         ax.set_xlabel(text)
         ax.grid(axis="x", color="#eeeeee", zorder=0)

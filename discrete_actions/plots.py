@@ -132,7 +132,7 @@ def trajectories(
     that starts with a motion name (``forward-left (180, 60)``) is drawn in that motion's colour
     unless ``colours`` are given."""
     alone = ax is None
-    fig, ax = axes_or_new(ax, (8.0, 5.2))
+    fig, ax = axes_or_new(ax, (8.4, 5.4))
     draw_pen(ax, sim, robot=False)
     colours = _line_colours(labels) if colours is None else list(colours)
     for pose, label, colour in zip(poses, labels, colours):
@@ -163,7 +163,7 @@ def traces(samples: np.ndarray, title: str = "Sensor traces", sonar: np.ndarray 
     run against time."""
     n = len(CHANNELS) + (sonar is not None)
     ratios = [1.0] * len(CHANNELS) + [1.8] * (sonar is not None)  # the sonars' panel holds seven lines
-    fig, axes = plt.subplots(n, 1, figsize=(10, 1.5 * sum(ratios) + 0.6), sharex=True, dpi=style.DPI,
+    fig, axes = plt.subplots(n, 1, figsize=(9.6, 1.5 * sum(ratios) + 0.6), sharex=True, dpi=style.DPI,
                              gridspec_kw={"height_ratios": ratios})  # fmt: skip
     t = np.arange(len(samples)) * DT
     for ax, name, unit, col in zip(axes, CHANNELS, CHANNEL_UNITS, samples.T):
@@ -233,8 +233,8 @@ def experience(es: ExperienceSet, i: int) -> plt.Figure:
     on its own axes."""
     e = es.experience(i)
     samples, pose = e.samples, e.pose
-    fig = plt.figure(figsize=(12, 5.4), dpi=style.DPI)
-    ax = fig.add_axes((0.06, 0.22, 0.27, 0.66))
+    fig = plt.figure(figsize=(9.6, 5.4), dpi=style.DPI)
+    ax = fig.add_axes(PEN_RECT)
     s = float(es.meta.get("pen", {}).get("size", PenSpec().size))
     ax.plot([0, s, s, 0, 0], [0, 0, s, s, 0], color="black", lw=2)
     colour = style.CONTROLLER_COLOURS[e.controller]
@@ -253,15 +253,18 @@ def experience(es: ExperienceSet, i: int) -> plt.Figure:
     return fig
 
 
+PEN_RECT = (0.07, 0.22, 0.32, 0.66)  # where a run picture (9.6 x 5.4 in) draws its pen; velocity_panels the rest
+
+
 def velocity_panels(fig: plt.Figure, samples: np.ndarray, dt: float = DT) -> plt.Figure:
     """Add the right half of a run picture to ``fig``: wheel speeds, translational velocity and
     rotational velocity against time, one unit per axes, on one time axis (notebook 01's panel,
     notebook 02's experiences)."""
     t = np.arange(len(samples)) * dt
     rows = (
-        ("wheel speeds (mm/s)", (1, 2), ("right", "left"), (0.45, 0.66, 0.42, 0.24)),
-        ("translational (mm/s)", (3,), ("translational",), (0.45, 0.39, 0.42, 0.24)),
-        ("rotational (deg/s)", (4,), ("rotational",), (0.45, 0.12, 0.42, 0.24)),
+        ("wheel speeds (mm/s)", (1, 2), ("right", "left"), (0.55, 0.66, 0.32, 0.24)),
+        ("translational (mm/s)", (3,), ("translational",), (0.55, 0.39, 0.32, 0.24)),
+        ("rotational (deg/s)", (4,), ("rotational",), (0.55, 0.12, 0.32, 0.24)),
     )
     first = None
     for k, (label, cols, names, rect) in enumerate(rows):
@@ -342,13 +345,20 @@ def planned_paths(tasks, results: dict, n: int = 4) -> plt.Figure:
     from .planning import GOAL_RADIUS
 
     n = min(n, len(tasks))
-    rows = max(1, len(results))
-    # A fixed layout in inches: square pens, room above for the title lines, below for the legend.
-    side, gap, left, bottom, top = 3.6, 0.35, 0.75, 1.45, 0.3 + 0.2 * (1 + rows)
-    width, height = left + n * side + (n - 1) * gap + 0.2, bottom + side + top
-    fig, axes = plt.subplots(1, n, figsize=(width, height), dpi=style.DPI, squeeze=False, sharex=True, sharey=True)
-    fig.subplots_adjust(left=left / width, right=1 - 0.2 / width, bottom=bottom / height, top=1 - top / height,
-                        wspace=gap / side)  # fmt: skip
+    sets = max(1, len(results))
+    # A fixed layout in inches: square pens, two to a row, room above each for its title lines
+    # and below them all for the legend.
+    cols, rows = min(n, 2), math.ceil(n / 2)
+    side, gap, left, bottom, title = 3.6, 0.35, 0.75, 1.45, 0.3 + 0.2 * (1 + sets)
+    width = left + cols * side + (cols - 1) * gap + 0.2
+    height = bottom + rows * (side + title) + (rows - 1) * 0.45
+    fig, grid = plt.subplots(rows, cols, figsize=(width, height), dpi=style.DPI, squeeze=False, sharex=True,
+                             sharey=True)  # fmt: skip
+    fig.subplots_adjust(left=left / width, right=1 - 0.2 / width, bottom=bottom / height, top=1 - title / height,
+                        wspace=gap / side, hspace=(title + 0.45) / side)  # fmt: skip
+    for ax in grid.flat[n:]:
+        ax.axis("off")
+    axes = grid.reshape(1, -1)[:, :n]
     colours = {"learned": "#0072B2", "handcoded": "#009E73", "random": "#D55E00"}
     for k, ax in enumerate(axes[0]):
         task = tasks[k]

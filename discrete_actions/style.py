@@ -16,6 +16,9 @@ from __future__ import annotations
 from .naming import MOTIONS
 
 DPI = 100  # every figure's resolution: on screen, in a panel and in a saved file
+# The widest figure, in inches: a JupyterLab output area on a 1400-px screen is about 970 px
+# wide and shrinks a wider image to fit, and with it the text below MIN_FONT.
+MAX_WIDTH = 9.6
 MIN_FONT = 9.0  # points: the smallest text any figure may draw (tick labels, legends)
 SMALL = 9.0  # legends, tick labels of crowded axes, notes
 TEXT = 10.0  # axis labels and panel titles

@@ -308,8 +308,8 @@ def robot_panel(seed: int = 0) -> Panel:
     def draw(v: dict) -> str:
         run = simulation.wheels_run(v["r"], v["l"], seed=seed)
         samples = run.samples
-        fig = plt.figure(figsize=(12, 5.4), dpi=style.DPI)
-        ax = fig.add_axes((0.06, 0.22, 0.27, 0.66))
+        fig = plt.figure(figsize=(9.6, 5.4), dpi=style.DPI)
+        ax = fig.add_axes(plots.PEN_RECT)
         plots.trajectories(run.sim, [run.pose], [f"r={v['r']:g}, l={v['l']:g}"], ax=ax)
         ax.legend(fontsize=style.SMALL, loc="upper center", bbox_to_anchor=(0.5, -0.14))  # below: the pen is full
         plots.velocity_panels(fig, samples)
@@ -412,8 +412,8 @@ def figure1_panel(pipe: Pipeline, settings_path: str | os.PathLike = settings.DE
         k = result.alphabet.k
         if c is not None and c >= k:
             raise DiscreteActionsError(f"centroid C{c} is not in this alphabet of k = {k}: choose one of C0-C{k - 1}")
-        fig, (left, right) = plt.subplots(1, 2, figsize=(14, 5.6), dpi=style.DPI,
-                                          gridspec_kw={"width_ratios": [1.35, 1]})  # fmt: skip
+        fig, (left, right) = plt.subplots(2, 1, figsize=(8.4, 9.6), dpi=style.DPI,
+                                          gridspec_kw={"height_ratios": [1.5, 1]})  # fmt: skip
         figures.figure1(result, panel.pipe.es, ax=left, centroid=c)
         figures.selection_counts(result, ax=right)
         if c is not None:  # the chosen centroid's bar stands out

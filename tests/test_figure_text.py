@@ -3,7 +3,8 @@
 Each public function of ``figures``, ``plots`` and ``study_panel`` and each panel of
 ``widgets`` is found by introspection and drawn on a small planted data set; a function that
 has no recipe here fails the test, so a new picture cannot slip past. Every figure it draws
-must have: a resolution of at least ``style.DPI``; no text under ``style.MIN_FONT`` points
+must have: a resolution of at least ``style.DPI``; a width of at most ``style.MAX_WIDTH``
+(so that JupyterLab shows it at its own size); no text under ``style.MIN_FONT`` points
 (measured in pixels at the figure's own dpi, which is what a saved or shown PNG has); every
 text, legend and axes inside the figure (nothing clipped); each legend clear of every axes'
 data area; no pale (yellow) line on white.
@@ -72,6 +73,9 @@ def problems(fig: plt.Figure) -> list[str]:
     found = []
     if fig.dpi < style.DPI:
         found.append(f"dpi {fig.dpi:g} < {style.DPI}")
+    width = fig.get_size_inches()[0]
+    if width > style.MAX_WIDTH + 1e-9:  # a notebook would shrink it, and its text with it
+        found.append(f"{width:.2f} in wide > {style.MAX_WIDTH} in")
     if not hasattr(fig.canvas, "get_renderer"):  # a closed figure (an animation's)
         FigureCanvasAgg(fig)
     fig.canvas.draw()

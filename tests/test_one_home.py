@@ -31,8 +31,6 @@ FACTS = [
         "robot.py",
         (
             ("planning.py", "margin: float = 0.33"),  # the robot's half diagonal, rounded up
-            ("plots.py", "(0.42, 0.57, 0.55, 0.33)"),  # an axes' height in figure units
-            ("plots.py", "(0.42, 0.12, 0.55, 0.33)"),
         ),
     ),
     # Lists of names: in the package only (a notebook's loop may spell out what it loops over).
