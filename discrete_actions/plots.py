@@ -115,7 +115,7 @@ def _line_colours(labels: Sequence[str]) -> list[str]:
     named label in the picture uses."""
     named: list[str | None] = []
     for label in labels:
-        word = str(label).split(" ")[0]
+        word = str(label).split(" ")[0].rstrip(":,;")
         named.append(style.motion_colour(word) if word in MOTIONS else style.CONTROLLER_COLOURS.get(word))
     free = iter([c for c in style.OKABE_ITO if c not in named] + list(style.OKABE_ITO) * len(labels))
     return [c if c is not None else next(free) for c in named]

@@ -38,6 +38,7 @@ from .actions import CORRECTIONS
 from .checks import DiscreteActionsError
 from .config import band_label
 from .experiences import ExperienceSet
+from .naming import name_command
 from .outcomes import TESTS
 from .pipeline import Config, Pipeline, Result
 from .robot import MAX_WHEEL_SPEED, Simulator
@@ -310,7 +311,8 @@ def robot_panel(seed: int = 0) -> Panel:
         samples = run.samples
         fig = plt.figure(figsize=(9.6, 5.4), dpi=style.DPI)
         ax = fig.add_axes(plots.PEN_RECT)
-        plots.trajectories(run.sim, [run.pose], [f"r={v['r']:g}, l={v['l']:g}"], ax=ax)
+        motion = name_command(v["r"], v["l"])  # drawn in its motion's colour, as in every figure
+        plots.trajectories(run.sim, [run.pose], [f"{motion}: r={v['r']:g}, l={v['l']:g}"], ax=ax)
         ax.legend(fontsize=style.SMALL, loc="upper center", bbox_to_anchor=(0.5, -0.14))  # below: the pen is full
         plots.velocity_panels(fig, samples)
         _show(fig)
