@@ -111,13 +111,13 @@ def _shape_patch(ax: plt.Axes, shape: pymunk.Shape, **style) -> Circle | Polygon
 
 def _line_colours(labels: Sequence[str]) -> list[str]:
     """A colour per label: a label that starts with a motion name (``naming.MOTIONS``) or is a
-    controller's name takes its colour from ``style``; the others take palette colours no
-    named label in the picture uses."""
+    controller's name takes its colour from ``style``; the others take ``style.OTHER_COLOURS``,
+    which no motion uses (a reader must not take them for one)."""
     named: list[str | None] = []
     for label in labels:
         word = str(label).split(" ")[0].rstrip(":,;")
         named.append(style.motion_colour(word) if word in MOTIONS else style.CONTROLLER_COLOURS.get(word))
-    free = iter([c for c in style.OKABE_ITO if c not in named] + list(style.OKABE_ITO) * len(labels))
+    free = iter(list(style.OTHER_COLOURS) * len(labels))
     return [c if c is not None else next(free) for c in named]
 
 

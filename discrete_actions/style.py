@@ -43,6 +43,9 @@ UNNAMED = "#777777"  # a name outside naming.MOTIONS
 NOT_SELECTED = "#bbbbbb"  # points the picture is not about (grey on white)
 assert set(MOTION_COLOURS) == set(MOTIONS)
 
+# Lines that are no motion (a label that names none): dark colours no motion name uses.
+OTHER_COLOURS = ("#994F00", "#332288", "#882255", "#777777")
+
 MARKERS = ("o", "s", "^", "D", "v", "P", "X", "*", "<", ">", "h", "p")  # one per centroid
 CONTROLLER_COLOURS = {"wheels": "#0072B2", "null": "#777777", "open_space": "#D55E00"}
 SERIES = ("#0072B2", "#D55E00")  # two series on one axes (right/left wheel, two windows)
