@@ -11,6 +11,7 @@ Colours, markers and sizes come from ``style`` (a motion name has one colour eve
 from __future__ import annotations
 
 import math
+import re
 from collections.abc import Sequence
 
 import matplotlib.pyplot as plt
@@ -383,39 +384,105 @@ def planned_paths(tasks, results: dict, n: int = 4) -> plt.Figure:
     return fig
 
 
-def lattice_plan(lattice, problem, steps, ax: plt.Axes | None = None, trial=None) -> plt.Figure:
-    """Notebook 11: the pen of the task, the lattice's cell centres, the goal cells, the
-    planned lattice path (``symbols.Solution.steps``, arrows) and, if given, the driven path
-    of ``trial`` (a ``symbols.Trial``)."""
-    fig, ax = axes_or_new(ax, (4.6, 4.6))
-    xs = [lattice.centre(i, j) for i in range(lattice.n) for j in range(lattice.n)]
-    ax.plot(*np.array(xs).T, ".", color="#999999", ms=3, zorder=1)
+DRIVEN = style.OTHER_COLOURS[1]  # a driven path of several actions: a colour no motion uses
+
+
+def operator_style(name: str, k: int = 0) -> dict:
+    """``color``, ``marker`` and ``label`` of a lattice operator (``symbols.pddl_name`` of an
+    action's name, ``forward-left-c3``): the colour of the motion name it starts with and the
+    marker of its centroid, as in every figure; an operator that names no motion (a hand-coded
+    ``turn-left``) takes the ``k``-th of ``style.OTHER_COLOURS`` other than ``DRIVEN``."""
+    motion = next((m for m in sorted(MOTIONS, key=len, reverse=True) if name == m or name.startswith(m + "-")), None)
+    found = re.search(r"-c(\d+)$", name)
+    centroid = int(found.group(1)) if found else k
+    others = [c for c in style.OTHER_COLOURS if c != DRIVEN]
+    colour = style.motion_colour(motion) if motion else others[k % len(others)]
+    label = f"step: {motion} (C{centroid})" if motion and found else f"step: {name}"
+    return {"color": colour, "marker": style.centroid_marker(centroid), "label": label}
+
+
+def lattice_plan(lattice, problem, steps, ax: plt.Axes | None = None, trial=None, sim: Simulator | None = None
+                 ) -> plt.Figure:  # fmt: skip
+    """Notebook 11: the lattice's cell centres, the goal cells, the cells where a learned
+    precondition refuses some move (if ``problem`` has preconditions), the planned lattice path
+    (``symbols.Solution.steps``: each step a segment in its action's motion colour, ending in
+    its centroid's marker) and, if given, the driven path of ``trial`` (a ``symbols.Trial``).
+    Without ``ax`` it draws ``sim``'s pen in a figure of its own; the legend sits right of the
+    pen, clear of the data."""
+    alone = ax is None
+    fig, ax = axes_or_new(ax, (7.4, 5.0))
+    if sim is not None:
+        draw_pen(ax, sim, robot=False)
+    xs = np.array([lattice.centre(i, j) for i in range(lattice.n) for j in range(lattice.n)])
+    ax.plot(*xs.T, ".", color=style.NOT_SELECTED, ms=4, zorder=1, label="cell centres")
+    if problem.clear is not None:
+        # per cell, the share of (action, heading) moves the learned preconditions refuse
+        refused, moves = np.zeros((lattice.n, lattice.n)), np.zeros((lattice.n, lattice.n))
+        for a in range(len(problem.names)):
+            for p in lattice.all_poses():
+                if problem.successors(a, p) is not None:
+                    moves[p[0], p[1]] += 1
+                    refused[p[0], p[1]] += p not in problem.clear[a]
+        share = np.divide(refused, moves, out=np.zeros_like(refused), where=moves > 0)
+        ii, jj = np.nonzero(share > 0)
+        if len(ii):
+            pts = np.array([lattice.centre(i, j) for i, j in zip(ii, jj)])
+            ax.scatter(*pts.T, s=20 + 100 * share[ii, jj], marker="x", color="#555555", linewidth=1.2, zorder=2,
+                       label="a precondition refuses\nmoves here (size: share)")  # fmt: skip
     goal = np.array([lattice.centre(p[0], p[1]) for p in problem.goal])
-    ax.plot(*goal.T, "s", color="#F0E442", mec="black", ms=7, zorder=2, label="goal cells")
-    if steps:
-        pts = np.array([lattice.centre(*steps[0][1][:2])] + [lattice.centre(*s[2][:2]) for s in steps])
-        ax.plot(*pts.T, "-o", color="#CC79A7", lw=2, ms=4, zorder=3, label=f"plan ({len(steps)} steps)")
+    ax.plot(*goal.T, "s", color=style.YELLOW, mec="black", ms=8, zorder=2, label="goal cells")
+    start = lattice.centre(*problem.start[:2])
+    ax.plot(*start, "o", color="black", ms=7, zorder=5, label="start")
+    shown: set[int] = set()
+    for a, frm, to in steps or ():
+        look = operator_style(problem.names[a], a)
+        (x0, y0), (x1, y1) = lattice.centre(*frm[:2]), lattice.centre(*to[:2])
+        ax.plot([x0, x1], [y0, y1], "-", color=look["color"], lw=2.2, zorder=3)
+        ax.plot(x1, y1, look["marker"], color=look["color"], mec="black", mew=0.5, ms=8, zorder=4,
+                label=None if a in shown else look["label"])  # fmt: skip
+        shown.add(a)
     if trial is not None:
-        what = f"driven: {'reached' if trial.success else 'missed'} ({trial.time:.0f} s, {trial.bumps} bumps)"
-        ax.plot(trial.path[:, 0], trial.path[:, 1], color="#0072B2", lw=1.4, zorder=4, label=what)
-    ax.legend(fontsize=7, loc="upper left", framealpha=0.9)
+        ax.plot(trial.path[:, 0], trial.path[:, 1], color=DRIVEN, lw=1.4, zorder=4, label="driven path")
+    planned = "no plan" if steps is None else f"a plan of {len(steps)} steps"
+    title = planned
+    if trial is not None:
+        done = "reached" if trial.success else "missed"
+        title += f"; driven: {done} ({trial.time:.0f} s, {trial.bumps} bumps)"
+    ax.set_title(title, fontsize=style.TEXT)
+    ax.legend(fontsize=style.SMALL, loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0)
+    if alone:
+        fig.tight_layout()
     return fig
 
 
-def animate_path(sim: Simulator, path: np.ndarray, every: int = 50, title: str = "") -> animation.FuncAnimation:
+def animate_path(
+    sim: Simulator, path: np.ndarray, every: int = 50, title: str = "", goal: tuple[float, float] | None = None
+) -> animation.FuncAnimation:
     """Replay a driven ``path`` ((n, 3) poses every 10 ms) in ``sim``'s pen, one frame per
-    ``every`` ticks (the discs are drawn where they started)."""
-    fig, ax = plt.subplots(figsize=(4.0, 4.0), dpi=60)
+    ``every`` ticks and the last pose, each time stamped as in ``animate_run`` (the discs are
+    drawn where they started; ``goal``, if given, as its disc)."""
+    from .planning import GOAL_RADIUS
+
+    ticks = list(range(0, len(path), every))
+    if ticks[-1] != len(path) - 1:
+        ticks.append(len(path) - 1)  # the last frame shows where the drive ended
+    frames = path[ticks]
+    fig, ax = plt.subplots(figsize=(4.8, 4.8), dpi=style.DPI)
     draw_pen(ax, sim, robot=False)
-    frames = path[::every]
-    robot = draw_robot(ax, frames[0], sim)
-    (line,) = ax.plot([], [], color="#0072B2", lw=1)
-    ax.set_title(title, fontsize=9)
+    if goal is not None:
+        ax.add_patch(Circle(goal, GOAL_RADIUS, facecolor=style.YELLOW, edgecolor="black", alpha=0.8, zorder=1))
+    robot = draw_robot(ax, frames[0], sim, color=DRIVEN)
+    (line,) = ax.plot([], [], color=DRIVEN, lw=1.5)
+    ax.set_title(title, fontsize=style.TEXT)
+    clock = ax.text(0.03, 0.97, "t = 0.0 s", transform=ax.transAxes, ha="left", va="top", fontsize=style.TEXT,
+                    bbox={"facecolor": "white", "edgecolor": "none", "alpha": 0.8})  # fmt: skip
+    fig.tight_layout()
     plt.close(fig)
 
     def update(k: int):
         robot.set_xy(_robot_outline(frames[k], sim))
         line.set_data(frames[: k + 1, 0], frames[: k + 1, 1])
-        return [robot, line]
+        clock.set_text(f"t = {ticks[k] * DT:.1f} s")
+        return [robot, line, clock]
 
     return animation.FuncAnimation(fig, update, frames=len(frames), interval=every * DT * 1000, blit=False)

@@ -612,10 +612,7 @@ def pddl_panel(action_sets: dict, preconditions: dict, tasks: list, time_limit: 
         sim.place(*task.start)
         trial = symbols.run_trial(sim, models, lattice, task.goal, time_limit=time_limit, preconditions=pres,
                                   sonar_map=smap)  # fmt: skip
-        fig, ax = plt.subplots(figsize=(4.6, 4.6), dpi=80)
-        plots.draw_pen(ax, Simulator(seed=task.seed), robot=False)
-        plots.lattice_plan(lattice, problem, sol.steps, ax=ax, trial=trial)
-        _show(fig)
+        _show(plots.lattice_plan(lattice, problem, sol.steps, trial=trial, sim=Simulator(seed=task.seed)))
         first = "no plan" if sol.steps is None else f"a plan of {len(sol.steps)} steps"
         outcome = f"reached the goal in {trial.time:.1f} s" if trial.success else f"missed it within {time_limit:g} s"
         return (f"pyperplan: {first} ({sol.operators} operators; grounding {sol.ground_time * 1000:.0f} ms, "

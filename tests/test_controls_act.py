@@ -24,6 +24,7 @@ import pytest  # noqa: E402
 from discrete_actions import planning, settings, study_panel, widgets  # noqa: E402
 from discrete_actions.pipeline import Pipeline  # noqa: E402
 from tests.planted import planted_set  # noqa: E402
+from tests.test_figure_text import pddl_inputs  # noqa: E402
 from tests.test_method import CHEAP  # noqa: E402
 
 START = CHEAP.replace(L=20, k=4)  # values the panels' controls offer
@@ -51,8 +52,15 @@ def _makers(pipe, task, path):
         "actions_panel": lambda: widgets.actions_panel(pipe, settings_path=path),
         "null_panel": lambda: widgets.null_panel(pipe, shuffles=2, settings_path=path),
         "plan_panel": lambda: widgets.plan_panel(sets, task, time_limit=8),
+        "pddl_panel": lambda: _pddl_panel(),
         "StudyPanel": lambda: study_panel.StudyPanel(),
     }
+
+
+def _pddl_panel():
+    """Notebook 11's panel on two tasks and two small action sets, each drive 3 s."""
+    p = pddl_inputs()
+    return widgets.pddl_panel(p.sets, p.preconditions, p.tasks, time_limit=p.time_limit)
 
 
 class Screen:

@@ -28,9 +28,11 @@ from matplotlib.legend import Legend  # noqa: E402
 from matplotlib.lines import Line2D  # noqa: E402
 from matplotlib.text import Text  # noqa: E402
 
-from discrete_actions import figures, planning, plots, study, study_panel, style, widgets  # noqa: E402
+from discrete_actions import figures, planning, plots, study, study_panel, style, symbols, widgets  # noqa: E402
+from discrete_actions import preconditions as pc  # noqa: E402
+from discrete_actions.naming import name_command  # noqa: E402
 from discrete_actions.pipeline import Pipeline  # noqa: E402
-from discrete_actions.robot import Simulator  # noqa: E402
+from discrete_actions.robot import RobotSpec, Simulator  # noqa: E402
 from tests.planted import planted_set  # noqa: E402
 from tests.test_method import CHEAP  # noqa: E402
 
@@ -131,7 +133,41 @@ def world():
         for m in ("paper", "all-centroids")
         for s, a in ((0, 3), (1, 4), (2, 5))
     ]
-    return SimpleNamespace(es=es, pipe=pipe, result=result, task=task, trial=trial, sweep_rows=rows)
+    return SimpleNamespace(es=es, pipe=pipe, result=result, task=task, trial=trial, sweep_rows=rows,
+                           pddl=pddl_inputs())  # fmt: skip
+
+
+def pddl_inputs(time_limit: float = 3.0) -> SimpleNamespace:
+    """Notebook 11's inputs, small: two action sets (one named like learned actions, with
+    centroids, one hand-coded), a precondition per action that refuses ``forward`` moves with
+    the front sonar under 0.6 m, two box tasks, and task 0 planned and driven for
+    ``time_limit`` s (fractions of a second)."""
+    wheelbase = RobotSpec().wheelbase
+
+    def model(r: float, l: float, c: int) -> planning.ActionModel:  # noqa: E741
+        v, w = (r + l) / 2, np.degrees((r - l) / 1000.0 / wheelbase)
+        return planning.ActionModel(f"{name_command(r, l)} (C{c})", (r, l), (v, float(w)), (0.0, 0.0), c)
+
+    sets = {"learned": [model(150, 150, 0), model(120, -120, 1), model(60, 160, 2)],
+            "handcoded": planning.handcoded_models()}  # fmt: skip
+
+    def rules(models):
+        refuse = pc.Precondition(models[0].name, (3, -2, -2), (0.6, 0.0, 0.0), (1, -1, -1), (2, -1, -1), (1, 0, 0))
+        return [refuse] + [pc.Precondition.always(m.name) for m in models[1:]]
+
+    pres = {name: rules(models) for name, models in sets.items()}
+    tasks = planning.box_tasks(2, seed=1)
+    task, models = tasks[0], sets["learned"]
+    sim = Simulator(seed=task.seed)
+    lattice = symbols.lattice_for(models, sim.pen.size)
+    smap = planning.SonarMap(task.seed)
+    problem = symbols.make_problem(models, lattice, task.start, task.goal, preconditions=pres["learned"],
+                                   sonar_map=smap)  # fmt: skip
+    sim.place(*task.start)
+    trial = symbols.run_trial(sim, models, lattice, task.goal, time_limit=time_limit, preconditions=pres["learned"],
+                              sonar_map=smap)  # fmt: skip
+    return SimpleNamespace(sets=sets, preconditions=pres, tasks=tasks, lattice=lattice, problem=problem,
+                           steps=symbols.solve(problem).steps, trial=trial, time_limit=time_limit)  # fmt: skip
 
 
 def _sample(es):
@@ -172,6 +208,13 @@ RECIPES = {
     plots.all_paths: lambda w: plots.all_paths(w.es),
     plots.parameters: lambda w: plots.parameters(w.es),
     plots.planned_paths: lambda w: plots.planned_paths([w.task, w.task], {"handcoded": [w.trial, w.trial]}, n=2),
+    plots.lattice_plan: lambda w: plots.lattice_plan(
+        w.pddl.lattice, w.pddl.problem, w.pddl.steps, trial=w.pddl.trial, sim=Simulator(seed=w.pddl.tasks[0].seed)
+    ),
+    plots.animate_path: lambda w: _animation_frame(
+        plots.animate_path(Simulator(seed=w.pddl.tasks[0].seed), w.pddl.trial.path, every=50, title="the plan, driven",
+                           goal=w.pddl.tasks[0].goal)  # fmt: skip
+    ),
     study_panel.figure: lambda w: study_panel.figure(study.read(study_panel.committed_results())).figure,
 }
 # Public functions that draw no figure of their own (building blocks, data, panels' parts).
@@ -182,6 +225,7 @@ NOT_FIGURES = {
     plots.draw_robot: "draws into a given axes",
     plots.velocity_panels: "adds axes to a given figure (plots.experience is the picture)",
     plots.sonar_names: "text",
+    plots.operator_style: "a colour, marker and label (style's, for a lattice operator)",
     study_panel.committed_results: "a path",
     study_panel.values: "numbers",
     study_panel.summary: "text",
@@ -264,6 +308,8 @@ def test_panels_are_legible(world, tmp_path, monkeypatch):
         "actions": lambda: widgets.actions_panel(pipe, settings_path=path),
         "null": lambda: widgets.null_panel(pipe, shuffles=2, settings_path=path),
         "plan": lambda: widgets.plan_panel({"handcoded": planning.handcoded_models()}, world.task, time_limit=10),
+        "pddl": lambda: widgets.pddl_panel(world.pddl.sets, world.pddl.preconditions, world.pddl.tasks,
+                                           time_limit=world.pddl.time_limit),  # fmt: skip
         "study": lambda: study_panel.StudyPanel(),
     }
     made = {n for n, f in inspect.getmembers(widgets, inspect.isfunction) if n.endswith("_panel")}
