@@ -178,3 +178,17 @@ def _controls_and_buttons(panel) -> list:
             found.append(w)
         stack.extend(getattr(w, "children", ()))
     return found
+
+
+def test_pddl_panel_redraws_its_plan_for_every_control(monkeypatch, capsys):
+    """The pddl panel's message holds wall-clock timings, so it changes on any redraw: its
+    picture (the plan, the refused cells, the driven path) must change for each control too."""
+    screen = Screen(monkeypatch, capsys)
+    panel = _pddl_panel()
+    before = screen.take(panel)[0]
+    for field, w in panel.controls.items():
+        old = w.value
+        w.value = _moved(w)
+        after = screen.take(panel)[0]
+        assert after and after != before, f"moving {field} from {old!r} to {w.value!r} left the plan picture as it was"
+        before = after

@@ -152,7 +152,7 @@ def pddl_inputs(time_limit: float = 3.0) -> SimpleNamespace:
             "handcoded": planning.handcoded_models()}  # fmt: skip
 
     def rules(models):
-        refuse = pc.Precondition(models[0].name, (3, -2, -2), (0.6, 0.0, 0.0), (1, -1, -1), (2, -1, -1), (1, 0, 0))
+        refuse = pc.Precondition(models[0].name, (3, -2, -2), (0.6, 0.0, 0.0), (1, -1, -1), (2, -1, -1), (1, 1, 0))
         return [refuse] + [pc.Precondition.always(m.name) for m in models[1:]]
 
     pres = {name: rules(models) for name, models in sets.items()}
