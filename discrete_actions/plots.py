@@ -387,26 +387,30 @@ def planned_paths(tasks, results: dict, n: int = 4) -> plt.Figure:
 DRIVEN = style.OTHER_COLOURS[1]  # a driven path of several actions: a colour no motion uses
 
 
-def operator_style(name: str, k: int = 0) -> dict:
-    """``color``, ``marker`` and ``label`` of a lattice operator (``symbols.pddl_name`` of an
-    action's name, ``forward-left-c3``): the colour of the motion name it starts with and the
-    marker of its centroid, as in every figure; an operator that names no motion (a hand-coded
+def operator_style(name: str, k: int = 0, centroid: int | None = None) -> dict:
+    """``color``, ``marker`` and ``label`` of lattice operator ``k``, named ``name`` (an
+    action's name, ``forward-left (C3)``, or its PDDL name, ``forward-left-c3``): the colour of
+    the motion name it starts with and the marker of its ``centroid`` (default: the one its name
+    gives, else ``k``), as in every figure; an operator that names no motion (a hand-coded
     ``turn-left``) takes the ``k``-th of ``style.OTHER_COLOURS`` other than ``DRIVEN``."""
-    motion = next((m for m in sorted(MOTIONS, key=len, reverse=True) if name == m or name.startswith(m + "-")), None)
-    found = re.search(r"-c(\d+)$", name)
-    centroid = int(found.group(1)) if found else k
+    key = re.sub(r"[^a-z0-9]+", "-", name.lower()).strip("-")  # symbols.pddl_name's form
+    motion = next((m for m in sorted(MOTIONS, key=len, reverse=True) if key == m or key.startswith(m + "-")), None)
+    if centroid is None or centroid < 0:
+        found = re.search(r"-c(\d+)$", key)
+        centroid = int(found.group(1)) if found else None
     others = [c for c in style.OTHER_COLOURS if c != DRIVEN]
     colour = style.motion_colour(motion) if motion else others[k % len(others)]
-    label = f"step: {motion} (C{centroid})" if motion and found else f"step: {name}"
-    return {"color": colour, "marker": style.centroid_marker(centroid), "label": label}
+    label = f"step: {motion or name}" + ("" if centroid is None else f" (C{centroid})")
+    return {"color": colour, "marker": style.centroid_marker(k if centroid is None else centroid), "label": label}
 
 
-def lattice_plan(lattice, problem, steps, ax: plt.Axes | None = None, trial=None, sim: Simulator | None = None
-                 ) -> plt.Figure:  # fmt: skip
+def lattice_plan(lattice, problem, steps, ax: plt.Axes | None = None, trial=None, sim: Simulator | None = None,
+                 models=None) -> plt.Figure:  # fmt: skip
     """Notebook 11: the lattice's cell centres, the goal cells, the cells where a learned
     precondition refuses some move (if ``problem`` has preconditions), the planned lattice path
     (``symbols.Solution.steps``: each step a segment in its action's motion colour, ending in
     its centroid's marker) and, if given, the driven path of ``trial`` (a ``symbols.Trial``).
+    ``models`` (the problem's ``planning.ActionModel`` list) give each step its centroid.
     Without ``ax`` it draws ``sim``'s pen in a figure of its own; the legend sits right of the
     pen, clear of the data."""
     alone = ax is None
@@ -435,7 +439,7 @@ def lattice_plan(lattice, problem, steps, ax: plt.Axes | None = None, trial=None
     ax.plot(*start, "o", color="black", ms=7, zorder=5, label="start")
     shown: set[int] = set()
     for a, frm, to in steps or ():
-        look = operator_style(problem.names[a], a)
+        look = operator_style(problem.names[a], a, None if models is None else models[a].centroid)
         (x0, y0), (x1, y1) = lattice.centre(*frm[:2]), lattice.centre(*to[:2])
         ax.plot([x0, x1], [y0, y1], "-", color=look["color"], lw=2.2, zorder=3)
         ax.plot(x1, y1, look["marker"], color=look["color"], mec="black", mew=0.5, ms=8, zorder=4,

@@ -612,7 +612,8 @@ def pddl_panel(action_sets: dict, preconditions: dict, tasks: list, time_limit: 
         sim.place(*task.start)
         trial = symbols.run_trial(sim, models, lattice, task.goal, time_limit=time_limit, preconditions=pres,
                                   sonar_map=smap)  # fmt: skip
-        _show(plots.lattice_plan(lattice, problem, sol.steps, trial=trial, sim=Simulator(seed=task.seed)))
+        _show(plots.lattice_plan(lattice, problem, sol.steps, trial=trial, sim=Simulator(seed=task.seed),
+                                 models=models))  # fmt: skip
         first = "no plan" if sol.steps is None else f"a plan of {len(sol.steps)} steps"
         outcome = f"reached the goal in {trial.time:.1f} s" if trial.success else f"missed it within {time_limit:g} s"
         return (f"pyperplan: {first} ({sol.operators} operators; grounding {sol.ground_time * 1000:.0f} ms, "

@@ -72,7 +72,8 @@ def lab(tmp_path_factory):
     for name in ("01_the_robot.ipynb", "02_collecting_experiences.ipynb", "03_dynamic_time_warping.ipynb",
                  "04_the_alphabet.ipynb", "05_distinctive_outcomes.ipynb", "06_distinctive_experiences.ipynb",
                  "07_discrete_actions.ipynb", "08_ground_truth_and_null_data.ipynb",
-                 "09_planning_with_actions.ipynb", "10_what_the_method_can_and_cannot_tell.ipynb"):  # fmt: skip
+                 "09_planning_with_actions.ipynb", "10_what_the_method_can_and_cannot_tell.ipynb",
+                 "11_preconditions_and_symbols.ipynb"):  # fmt: skip
         shutil.copy(ROOT / "notebooks" / name, work / name)
     config = base / "config"
     (config / "labconfig").mkdir(parents=True)
@@ -454,4 +455,30 @@ def test_plan_panel_follows_the_action_set(lab, browser):
     panel.locator("button", has_text=re.compile("^handcoded$")).click()
     _wait_for_change(page, panel, old_message, old_image)
     assert message(panel).startswith("handcoded actions:")
+    page.close()
+
+
+def _operators(text: str) -> int:
+    """The ground operators a pddl panel's message reports (``... (2656 operators; ...``)."""
+    found = re.search(r"\((\d+) operators;", text)
+    assert found, text
+    return int(found.group(1))
+
+
+def test_pddl_panel_follows_the_preconditions(lab, browser):
+    """Notebook 11: dropping the learned preconditions replans on the lattice without them, so
+    pyperplan grounds at least as many operators and the panel redraws its plan."""
+    url, _ = lab
+    page = open_and_run(browser, url, "11_preconditions_and_symbols.ipynb")
+    panel = panel_of(page, "preconditions")
+    deadline = time.time() + 120
+    while not message(panel).startswith("pyperplan:") and time.time() < deadline:
+        page.wait_for_timeout(250)
+    old_message, old_image = message(panel), image(panel)
+    assert old_message.startswith("pyperplan:"), old_message
+    panel.locator("button", has_text=re.compile("^without$")).click()
+    _wait_for_change(page, panel, old_message, old_image)
+    assert message(panel).startswith("pyperplan:")
+    assert _operators(message(panel)) >= _operators(old_message)
+    panel.screenshot(path=str(SHOTS / "pddl_panel.png"))
     page.close()

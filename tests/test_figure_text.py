@@ -209,11 +209,21 @@ RECIPES = {
     plots.parameters: lambda w: plots.parameters(w.es),
     plots.planned_paths: lambda w: plots.planned_paths([w.task, w.task], {"handcoded": [w.trial, w.trial]}, n=2),
     plots.lattice_plan: lambda w: plots.lattice_plan(
-        w.pddl.lattice, w.pddl.problem, w.pddl.steps, trial=w.pddl.trial, sim=Simulator(seed=w.pddl.tasks[0].seed)
+        w.pddl.lattice,
+        w.pddl.problem,
+        w.pddl.steps,
+        trial=w.pddl.trial,
+        sim=Simulator(seed=w.pddl.tasks[0].seed),
+        models=w.pddl.sets["learned"],
     ),
     plots.animate_path: lambda w: _animation_frame(
-        plots.animate_path(Simulator(seed=w.pddl.tasks[0].seed), w.pddl.trial.path, every=50, title="the plan, driven",
-                           goal=w.pddl.tasks[0].goal)  # fmt: skip
+        plots.animate_path(
+            Simulator(seed=w.pddl.tasks[0].seed),
+            w.pddl.trial.path,
+            every=50,
+            title="the plan, driven",
+            goal=w.pddl.tasks[0].goal,
+        )
     ),
     study_panel.figure: lambda w: study_panel.figure(study.read(study_panel.committed_results())).figure,
 }
@@ -308,8 +318,9 @@ def test_panels_are_legible(world, tmp_path, monkeypatch):
         "actions": lambda: widgets.actions_panel(pipe, settings_path=path),
         "null": lambda: widgets.null_panel(pipe, shuffles=2, settings_path=path),
         "plan": lambda: widgets.plan_panel({"handcoded": planning.handcoded_models()}, world.task, time_limit=10),
-        "pddl": lambda: widgets.pddl_panel(world.pddl.sets, world.pddl.preconditions, world.pddl.tasks,
-                                           time_limit=world.pddl.time_limit),  # fmt: skip
+        "pddl": lambda: widgets.pddl_panel(
+            world.pddl.sets, world.pddl.preconditions, world.pddl.tasks, time_limit=world.pddl.time_limit
+        ),
         "study": lambda: study_panel.StudyPanel(),
     }
     made = {n for n, f in inspect.getmembers(widgets, inspect.isfunction) if n.endswith("_panel")}
