@@ -431,8 +431,8 @@ def lattice_plan(lattice, problem, steps, ax: plt.Axes | None = None, trial=None
         ii, jj = np.nonzero(share > 0)
         if len(ii):
             pts = np.array([lattice.centre(i, j) for i, j in zip(ii, jj)])
-            ax.scatter(*pts.T, s=20 + 100 * share[ii, jj], marker="x", color="#555555", linewidth=1.2, zorder=2,
-                       label="a precondition refuses\nmoves here (size: share)")  # fmt: skip
+            ax.scatter(pts[:, 0], pts[:, 1], s=20 + 100 * share[ii, jj], marker="x", color="#555555", linewidth=1.2,
+                       zorder=2, label="a precondition refuses\nmoves here (size: share)")  # fmt: skip
     goal = np.array([lattice.centre(p[0], p[1]) for p in problem.goal])
     ax.plot(*goal.T, "s", color=style.YELLOW, mec="black", ms=8, zorder=2, label="goal cells")
     start = lattice.centre(*problem.start[:2])
