@@ -24,6 +24,9 @@ from .checks import DiscreteActionsError
 from .files import check_out_dir, package_dir, read_manifest, write_set
 
 SOLUTION_TAG = "solution"
+# A cell whose saved output would answer a predict-then-run exercise (the run the student makes
+# after predicting): the student edition keeps its code and drops its output.
+REVEAL_TAG = "reveal"
 
 # The pages a notebook may cite, as the course copy names them: (package folder, file there,
 # how the notebooks in the repository link to it). The copy is flat: one folder, no subfolders.
@@ -103,8 +106,11 @@ def notebooks() -> list[Path]:
 
 
 def student_edition(nb: nbformat.NotebookNode) -> nbformat.NotebookNode:
-    """``nb`` without its solution cells. Outputs stay (a student sees what a run gives), and
-    the code cells are renumbered 1, 2, ... as if the edition had been run in order."""
+    """``nb`` without its solution cells. Outputs stay (a student sees what a run gives),
+    except those of the cells tagged ``reveal``, whose output is the answer to an exercise the
+    student is asked to predict first; the student runs them. Those cells are tagged
+    ``nbval-ignore-output`` (their saved output is gone, so there is nothing to compare). The
+    code cells are renumbered 1, 2, ... as if the edition had been run in order."""
     nb = nbformat.from_dict(nb)
     nb.cells = [c for c in nb.cells if SOLUTION_TAG not in c.get("metadata", {}).get("tags", [])]
     count = 0
@@ -112,6 +118,10 @@ def student_edition(nb: nbformat.NotebookNode) -> nbformat.NotebookNode:
         if c.cell_type == "code":
             count += 1
             c.execution_count = count
+            tags = c.get("metadata", {}).get("tags", [])
+            if REVEAL_TAG in tags:
+                c.outputs = []
+                c.metadata["tags"] = [*tags, "nbval-ignore-output"] if "nbval-ignore-output" not in tags else tags
             for o in c.outputs:
                 if "execution_count" in o:
                     o.execution_count = count

@@ -92,19 +92,27 @@ def _value(answer: object, what: str) -> float | Feedback:
     return _number(answer, what)
 
 
-def _close(answer: object, truth: float, what: str, rel: float = 0.02, abs_: float = 1e-9, hint: str = "") -> Feedback:
+def _close(
+    answer: object, truth: float, what: str, rel: float = 0.02, abs_: float = 1e-9, hint: str = "", direction: bool = True
+) -> Feedback:
+    """Right within ``rel`` (or ``abs_``) of ``truth``. A wrong answer is told "too large" or
+    "too small", unless ``direction`` is False: for a prediction, which a student could
+    otherwise find by bisecting the tolerance instead of reasoning."""
     value = _value(answer, what)
     if isinstance(value, Feedback):
         return value
     if abs(value - truth) <= max(rel * abs(truth), abs_):
         return Feedback(True, f"{what} = {value:g}.", answer=float(truth))
-    direction = "too large" if value > truth else "too small"
-    return Feedback(False, f"{value:g} is {direction}. {hint}".strip())
+    if not direction:
+        return Feedback(False, f"{value:g} is not it. {hint}".strip())
+    side = "too large" if value > truth else "too small"
+    return Feedback(False, f"{value:g} is {side}. {hint}".strip())
 
 
 # -- 01 the robot -------------------------------------------------------------------------------
-def spin_in_place(r: object, l: object = None) -> Feedback:  # noqa: E741
-    """Exercise 1.1: a command (r, l), r != l, under which the robot turns on the spot."""
+def spin_in_place(r: object, l: object = None, rate: float | None = None) -> Feedback:  # noqa: E741
+    """Exercise 1.1: a command (r, l), r != l, under which the robot turns on the spot; with
+    ``rate`` (deg/s, positive to the left), one that turns at that rate, within 2%."""
     if (f := _unanswered(r)) is not None or (f := _unanswered(l)) is not None:
         return f
     r_, l_ = _number(r, "r"), _number(l, "l")
@@ -117,8 +125,15 @@ def spin_in_place(r: object, l: object = None) -> Feedback:  # noqa: E741
     if max(abs(r_), abs(l_)) > 400:
         return Feedback(False, "The motors accept -400 to 400 mm/s.")
     v = (r_ + l_) / 2
-    if abs(v) > 1e-9:
+    if abs(v) > 0.5:
         return Feedback(False, f"Its forward speed (r + l) / 2 is {v:g} mm/s, so it drives a circle, not a spin.")
+    if rate is not None:
+        w = math.degrees((r_ - l_) / 1000.0 / RobotSpec().wheelbase)
+        if abs(w - rate) > 0.02 * abs(rate):
+            way = "left (counter-clockwise)" if w > 0 else "right (clockwise)"
+            return Feedback(False, f"It spins {way} at {w:.1f} deg/s, not at {rate:g} deg/s. Use w = (r - l) / b, "
+                                   "in rad/s, with r and l in m/s.")  # fmt: skip
+        return Feedback(True, f"(r, l) = ({r_:g}, {l_:g}): v = 0 and w = {w:.1f} deg/s.")
     return Feedback(True, f"(r, l) = ({r_:g}, {l_:g}): v = 0, so the robot spins in place.")
 
 
@@ -181,7 +196,8 @@ def sequences_from(es: ExperienceSet, controller: str, L: int, M: int, count: ob
 
 # -- 05 distinctive outcomes --------------------------------------------------------------------
 def d_value(counts: np.ndarray, controller: np.ndarray, name: str, centroid: int, d: object) -> Feedback:
-    """Exercise 5.1: d = p(C | P) - p(C | not P) from the window counts (n_experiences, k)."""
+    """A self-check for d = p(C | P) - p(C | not P) from the window counts (n_experiences, k),
+    notebook 05's first section (no numbered exercise uses it at present)."""
     counts = np.asarray(counts)
     centroid = check_int("centroid", centroid, 0, counts.shape[1] - 1)
     inside, outside = shares(counts, controller, name)
@@ -227,7 +243,7 @@ def binomial_p(windows: int, hits: int, density: float, p: object) -> Feedback:
 
 # -- 07 discrete actions ------------------------------------------------------------------------
 def kl_one_cell(n_cells: int, D: object) -> Feedback:
-    """Exercise 7.1: D when every distinctive experience falls in one of ``n_cells`` cells."""
+    """Exercise 7.3: D when every distinctive experience falls in one of ``n_cells`` cells."""
     n_cells = check_int("n_cells", n_cells, 1)
     if _unanswered(D) is None and isinstance(v := _number(D, "D"), float) and v < 0:
         return Feedback(False, "A KL divergence is never negative.")
@@ -244,8 +260,8 @@ def null_median(test, median: object) -> Feedback:
     if abs(v) < 1e-9:
         return Feedback(False, "0 is D of the uniform distribution itself. Can m runs in this many cells ever be "
                                "spread uniformly? Compute it and see.")  # fmt: skip
-    return _close(v, truth, "the median of D under the null hypothesis", rel=0.2,
-                  hint="Draw m of the N wheels runs at random many times and take the median of their D.")  # fmt: skip
+    return _close(v, truth, "the median of D under the null hypothesis", rel=0.2, direction=False,
+                  hint="Think of m runs in this many cells: how even can they be? The next cells draw them.")  # fmt: skip
 
 
 def cell_p_values(test, N: int, cell_p: object) -> Feedback:
@@ -358,6 +374,28 @@ def still_centroid(result, centroid: object) -> Feedback:
     return Feedback(False, f"C{v:g} moves: look at its translational and rotational rows.")
 
 
+def fastest_turn(result, centroid: object, side: str = "right") -> Feedback:
+    """Exercise 4.2: which centroid of ``result`` turns the robot fastest to ``side`` (the most
+    negative mean rotational velocity for "right", the most positive for "left")?"""
+    side = check_choice("side", side, ("left", "right"))
+    w = result.centroids_physical[:, :, 4].mean(axis=1)
+    truth = int(np.argmin(w) if side == "right" else np.argmax(w))
+    v = _value(centroid, "centroid")
+    if isinstance(v, Feedback):
+        return v
+    if v == truth:
+        return _with(
+            Feedback(True, f"C{truth} turns at {w[truth]:+.1f} deg/s on average over its window."),
+            truth,
+            (rf"\bC{truth}\b[^\n]{{0,60}}\bfastest\b", rf"\bfastest\b[^\n]{{0,60}}\bC{truth}\b"),
+        )
+    if v != int(v) or not 0 <= v < len(w):
+        return Feedback(False, f"The centroids are numbered 0 to {len(w) - 1}.")
+    if (w[int(v)] < 0) != (side == "right"):
+        return Feedback(False, f"C{v:g} turns the other way: positive rotational velocity is a left turn.")
+    return Feedback(False, f"C{v:g} turns {side}, but another centroid turns faster.")
+
+
 # -- 09 planning --------------------------------------------------------------------------------
 def quarter_turn(models, name: str, seconds: object) -> Feedback:
     """Exercise 9.1: how long action ``name`` of ``models`` takes to turn the robot 90 degrees."""
@@ -367,6 +405,25 @@ def quarter_turn(models, name: str, seconds: object) -> Feedback:
     w = by_name[name].effect[1]
     return _close(seconds, 90.0 / abs(w), f"the time for a quarter turn with {name} (s)", rel=0.02,
                   hint="The model's effect gives its turning rate in degrees per second.")  # fmt: skip
+
+
+def turn_radius(models, name: str, metres: object) -> Feedback:
+    """Exercise 9.1: the radius (m) of the circle action ``name`` of ``models`` drives, from its
+    model's effect: R = v / w, v in m/s and w in rad/s."""
+    by_name = {m.name: m for m in models}
+    if name not in by_name:
+        raise DiscreteActionsError(f"name must be one of {sorted(by_name)}, got {name!r}")
+    v, w = by_name[name].effect
+    if abs(w) < 1e-9:
+        raise DiscreteActionsError(f"the action {name!r} does not turn: its circle has no finite radius")
+    truth = abs(v / 1000.0 / math.radians(w))
+    value = _value(metres, "the radius")
+    if isinstance(value, Feedback):
+        return value
+    if abs(abs(value) - abs(v) / abs(w)) <= 0.02 * abs(v) / abs(w):
+        return Feedback(False, "That divides mm/s by deg/s: turn v into m/s and w into rad/s first.")
+    return _close(abs(value), truth, f"the radius of {name}'s circle (m)", rel=0.02,
+                  hint="R = v / w, with v in m/s and w in rad/s.")  # fmt: skip
 
 
 # -- 10 what the method can and cannot tell you ------------------------------------------------------

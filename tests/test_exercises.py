@@ -45,6 +45,14 @@ def test_spin_in_place():
              (120, -120), [(100, 100), (100, -50), (500, -500), ("fast", 1)])  # fmt: skip
 
 
+def test_spin_in_place_at_a_rate():
+    # w = (r - l) / b: -45 deg/s is r = -l = -45 * pi / 180 * 0.33 / 2 m/s
+    r = -math.radians(45) * 0.33 / 2 * 1000
+    verdicts(lambda a: exercises.spin_in_place(*a, rate=-45) if isinstance(a, tuple) else exercises.spin_in_place(a, a, rate=-45),
+             (r, -r), [(-r, r), (100, -100), (r + 10, -r - 10)])  # fmt: skip
+    assert "clockwise" in exercises.spin_in_place(100, -100, rate=-45).message
+
+
 def test_full_turn_time():
     truth = 2 * math.pi * 0.33 / 0.2
     verdicts(exercises.full_turn_time, truth, [truth / 2, truth * 1.2, 360 / 34.7 * 2, "ten", float("nan")])
@@ -150,3 +158,29 @@ def test_quarter_turn():
     verdicts(lambda a: exercises.quarter_turn(models, "spin", a), 2.5, [5.0, 1.25, 90 * 36])
     with pytest.raises(ValueError, match="name must be one of"):
         exercises.quarter_turn(models, "fly", 1.0)
+
+
+def test_turn_radius_wants_metres_and_radians():
+    from discrete_actions.planning import ActionModel
+
+    models = [ActionModel("arc", (150, 50), (100.0, 20.0), (0, 0)), ActionModel("go", (100, 100), (100, 0), (0, 0))]
+    truth = 0.1 / math.radians(20)
+    verdicts(lambda a: exercises.turn_radius(models, "arc", a), truth, [5.0, truth * 1.5, 100 / 20 / 1000])
+    assert "rad/s" in exercises.turn_radius(models, "arc", 5.0).message
+    with pytest.raises(ValueError, match="does not turn"):
+        exercises.turn_radius(models, "go", 1.0)
+
+
+def test_a_prediction_is_told_only_right_or_wrong(es, result):
+    t = result.tests[next(iter(result.tests))]
+    med = float(np.median(t.null_D))
+    for wrong in (med * 2, med / 2):
+        assert "too" not in exercises.null_median(t, wrong).message
+
+
+def test_fastest_turn(result):
+    w = result.centroids_physical[:, :, 4].mean(axis=1)
+    right, left = int(np.argmin(w)), int(np.argmax(w))
+    verdicts(lambda a: exercises.fastest_turn(result, a), right, [left, len(w) + 3])
+    verdicts(lambda a: exercises.fastest_turn(result, a, side="left"), left, [right])
+    assert "other way" in exercises.fastest_turn(result, left).message
