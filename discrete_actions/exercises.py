@@ -181,7 +181,7 @@ def sequences_from(es: ExperienceSet, controller: str, L: int, M: int, count: ob
     pair, are expected to come from runs of ``controller`` (paper 2.2)."""
     controller = check_choice("controller", controller, CONTROLLERS)
     L = check_int("L", L, 2, int(es.lengths.min()))
-    starts = es.lengths - L + 1  # a run of n samples has n - L + 1 windows of length L
+    starts = es.lengths - L + 1  # a run of T samples has T - L + 1 windows of length L
     M = check_int("M", M, 1, int(starts.sum()))
     truth = M * starts[es.controller == controller].sum() / starts.sum()
     v = _value(count, "count")
@@ -190,7 +190,7 @@ def sequences_from(es: ExperienceSet, controller: str, L: int, M: int, count: ob
     share = (es.controller == controller).mean()
     if abs(v - M * share) < 0.5 and abs(M * share - truth) >= 0.5:
         return Feedback(False, "That counts runs, as if every run were as long as every other: count samples.")
-    hint = "Every (run, start) pair is equally likely, and a run of n samples has n - L + 1 starts."
+    hint = "Every (run, start) pair is equally likely, and a run of T samples has T - L + 1 starts."
     return _close(v, truth, f"the expected number of L-sequences from {controller} runs", rel=0.03, hint=hint)
 
 
