@@ -93,7 +93,13 @@ def _value(answer: object, what: str) -> float | Feedback:
 
 
 def _close(
-    answer: object, truth: float, what: str, rel: float = 0.02, abs_: float = 1e-9, hint: str = "", direction: bool = True
+    answer: object,
+    truth: float,
+    what: str,
+    rel: float = 0.02,
+    abs_: float = 1e-9,
+    hint: str = "",
+    direction: bool = True,
 ) -> Feedback:
     """Right within ``rel`` (or ``abs_``) of ``truth``. A wrong answer is told "too large" or
     "too small", unless ``direction`` is False: for a prediction, which a student could
@@ -260,8 +266,8 @@ def null_median(test, median: object) -> Feedback:
     if abs(v) < 1e-9:
         return Feedback(False, "0 is D of the uniform distribution itself. Can m runs in this many cells ever be "
                                "spread uniformly? Compute it and see.")  # fmt: skip
-    return _close(v, truth, "the median of D under the null hypothesis", rel=0.2, direction=False,
-                  hint="Think of m runs in this many cells: how even can they be? The next cells draw them.")  # fmt: skip
+    hint = "Think of m runs in this many cells: how even can they be? The next cells draw them."
+    return _close(v, truth, "the median of D under the null hypothesis", rel=0.2, hint=hint, direction=False)
 
 
 def cell_p_values(test, N: int, cell_p: object) -> Feedback:

@@ -84,6 +84,27 @@ def test_the_student_edition_presumes_no_solutions_and_has_a_place_for_every_ans
             assert places, f"{src.name}: exercise {ex} has no cell for the answer"
 
 
+def test_the_student_edition_drops_only_the_outputs_that_answer_a_prediction(tmp_path):
+    """A cell tagged ``reveal`` answers an exercise the student predicts first: the student
+    edition keeps its code and drops its saved output; every other output stays."""
+    course.copy_course(tmp_path, student=True)
+    revealed = 0
+    for src in course.notebooks():
+        original = [c for c in nbformat.read(src, as_version=4).cells if "solution" not in c.metadata.get("tags", [])]
+        copy = nbformat.read(tmp_path / src.name, as_version=4).cells
+        for before, after in zip(original, copy, strict=True):
+            if before.cell_type != "code":
+                continue
+            assert after.source == before.source
+            if course.REVEAL_TAG in before.metadata.get("tags", []):
+                assert before.outputs and after.outputs == [], (src.name, before.source[:60])
+                assert "nbval-ignore-output" in after.metadata["tags"]
+                revealed += 1
+            else:
+                assert len(after.outputs) == len(before.outputs), (src.name, before.source[:60])
+    assert revealed >= 5  # 05 (5.1, 5.2), 07 (7.1), 10 (10.1, 10.2)
+
+
 def test_course_never_overwrites_by_accident(tmp_path):
     course.copy_course(tmp_path)
     (tmp_path / "00_overview.ipynb").write_text("my work")

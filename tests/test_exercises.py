@@ -48,8 +48,12 @@ def test_spin_in_place():
 def test_spin_in_place_at_a_rate():
     # w = (r - l) / b: -45 deg/s is r = -l = -45 * pi / 180 * 0.33 / 2 m/s
     r = -math.radians(45) * 0.33 / 2 * 1000
-    verdicts(lambda a: exercises.spin_in_place(*a, rate=-45) if isinstance(a, tuple) else exercises.spin_in_place(a, a, rate=-45),
-             (r, -r), [(-r, r), (100, -100), (r + 10, -r - 10)])  # fmt: skip
+
+    def grade(a):
+        both = a if isinstance(a, tuple) else (a, a)
+        return exercises.spin_in_place(*both, rate=-45)
+
+    verdicts(grade, (r, -r), [(-r, r), (100, -100), (r + 10, -r - 10)])
     assert "clockwise" in exercises.spin_in_place(100, -100, rate=-45).message
 
 
