@@ -404,6 +404,33 @@ def operator_style(name: str, k: int = 0, centroid: int | None = None) -> dict:
     return {"color": colour, "marker": style.centroid_marker(k if centroid is None else centroid), "label": label}
 
 
+def practice_outcomes(practice, action: str, sonar: int = 3, ax: plt.Axes | None = None) -> plt.Figure:
+    """Notebook 11: ``action``'s practice runs (``practice.Practice``) against one sonar's
+    range at the start (default 3, the front one), moving runs in the action's motion colour
+    and blocked ones in grey with a cross, jittered vertically so that runs at one range stay
+    apart. A precondition is a threshold on such a picture (``preconditions``)."""
+    fig, ax = axes_or_new(ax, (7.0, 3.0))
+    a = practice.action_index(action)
+    mine = practice.action == a
+    jitter = np.random.default_rng(0).uniform(-0.2, 0.2, practice.n)  # only where the points sit
+    for blocked, colour, marker, label in ((False, style.motion_colour(action), "o", "moves"),
+                                           (True, style.UNNAMED, "x", "blocked")):  # fmt: skip
+        sel = mine & (practice.blocked == blocked)
+        ax.plot(practice.context[sel, sonar], jitter[sel] + blocked, marker, color=colour, ms=5, alpha=0.7,
+                linestyle="none", label=f"{label} ({int(sel.sum())} runs)")  # fmt: skip
+    ax.set_yticks([0, 1], ["moves", "blocked"])
+    ax.set_ylim(-0.5, 1.5)
+    names = sonar_names()
+    ax.set_xlabel(f"{names[sonar] if sonar < len(names) else f'sonar {sonar}'} range at the start (m)",
+                  fontsize=style.TEXT)  # fmt: skip
+    ax.set_xscale("log")
+    ax.tick_params(labelsize=style.SMALL)
+    ax.set_title(f"{action}'s practice runs", fontsize=style.TITLE)
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=style.SMALL, frameon=False)
+    fig.tight_layout()
+    return fig
+
+
 def lattice_plan(lattice, problem, steps, ax: plt.Axes | None = None, trial=None, sim: Simulator | None = None,
                  models=None) -> plt.Figure:  # fmt: skip
     """Notebook 11: the lattice's cell centres, the goal cells, the cells where a learned

@@ -170,6 +170,12 @@ def pddl_inputs(time_limit: float = 3.0) -> SimpleNamespace:
                            steps=symbols.solve(problem).steps, trial=trial, time_limit=time_limit)  # fmt: skip
 
 
+def planted_practice():
+    from test_preconditions import planted  # practice runs with a planted front-sonar rule
+
+    return planted(n=80)
+
+
 def _sample(es):
     e = es.experience(0)
     return e.samples
@@ -208,6 +214,7 @@ RECIPES = {
     plots.all_paths: lambda w: plots.all_paths(w.es),
     plots.parameters: lambda w: plots.parameters(w.es),
     plots.planned_paths: lambda w: plots.planned_paths([w.task, w.task], {"handcoded": [w.trial, w.trial]}, n=2),
+    plots.practice_outcomes: lambda w: plots.practice_outcomes(planted_practice(), "forward"),
     plots.lattice_plan: lambda w: plots.lattice_plan(
         w.pddl.lattice,
         w.pddl.problem,
