@@ -60,10 +60,14 @@ def test_dba_equals_tslearns_petitjean():
     init = rng.normal(size=(20, 3))
     ref = dtw_barycenter_averaging_petitjean(X, init_barycenter=init)
     np.testing.assert_allclose(dtw.dba(X, init), ref, atol=1e-12)
-    # With a band: tslearn's DBA honours it when given the constraint's numeric code.
+    # With a band: tslearn's DBA honours it when given the constraint's numeric code (before
+    # 0.11) or its name (0.11 maps the name to the code itself, and refuses the code).
     ours = dtw.dba(X, init, band=3)
+    import tslearn.barycenters.dba as tslearn_dba
+
+    code = "sakoe_chiba" if hasattr(tslearn_dba, "GLOBAL_CONSTRAINT_CODE") else 2
     ref = dtw_barycenter_averaging_petitjean(
-        X, init_barycenter=init, metric_params={"global_constraint": 2, "sakoe_chiba_radius": 3}
+        X, init_barycenter=init, metric_params={"global_constraint": code, "sakoe_chiba_radius": 3}
     )
     np.testing.assert_allclose(ours, ref, atol=1e-12)
 
@@ -78,7 +82,12 @@ def test_kmeans_equals_tslearn_from_the_same_initial_centroids():
         ref = TimeSeriesKMeans(3, metric="dtw", max_iter=10, init=init).fit(X)
     np.testing.assert_allclose(ours.centroids, ref.cluster_centers_, atol=1e-10)
     assert ours.inertia == pytest.approx(ref.inertia_, rel=1e-10)
-    assert ours.n_iter == ref.n_iter_
+    # tslearn 0.11 (its fit loop rewritten) reports one iteration fewer than earlier versions and
+    # we do, for the same centroids, inertia and labels.
+    import tslearn
+
+    newer = tuple(int(v) for v in tslearn.__version__.split(".")[:2]) >= (0, 11)
+    assert ours.n_iter == ref.n_iter_ + (1 if newer else 0)
     assert np.array_equal(alphabet.tokenize(X, ours), ref.predict(X))
 
 
