@@ -327,8 +327,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     from .files import exit_on_sigterm
 
     exit_on_sigterm()  # SIGTERM cleans up like Ctrl-C: exit 143, no partial file (data/README.md)
-    args = build_parser().parse_args(argv)
-    return run_command(lambda: _dispatch(args))
+    # The parser imports the simulator (pymunk): a Ctrl-C there is one line too, never a traceback.
+    return run_command(lambda: _dispatch(build_parser().parse_args(argv)))
 
 
 def _dispatch(args: argparse.Namespace) -> int:
@@ -436,7 +436,7 @@ def _plan(args: argparse.Namespace) -> int:
     from . import planning
     from .checks import MAX_SEED
     from .config import Config
-    from .files import check_out_dir, check_own_set
+    from .files import check_out_dir, check_set_targets
     from .pipeline import Pipeline
 
     trials = parse_int("--trials", args.trials, 1, MAX_TRIALS)
@@ -445,7 +445,8 @@ def _plan(args: argparse.Namespace) -> int:
     if args.time_limit is not None:
         limit = parse_float("--time-limit", args.time_limit, 1.0, 3600.0)
     out = check_out_dir(args.out, "--out")  # before the trials, not after them
-    check_own_set(out, "plan")  # reproduce's results are never replaced by plan's
+    # Never a file of the user's, a changed one, a link, or another command's set (issue 16).
+    check_set_targets(out, planning.SET_FILES, command="plan")
     if (out / "sweep.json").exists():
         raise DiscreteActionsError(f"--out {args.out!r} holds a sweep (sweep.json); choose another folder")
     t0 = time.perf_counter()
@@ -506,13 +507,14 @@ def _pddl(args: argparse.Namespace) -> int:
     from . import planning, practice, symbols
     from . import preconditions as pc
     from .checks import MAX_SEED
-    from .files import check_out_dir, check_own_set, write_set
+    from .files import check_out_dir, check_set_targets, write_set
     from .robot import Simulator
 
     seed = parse_int("--task-seed", args.task_seed, 0, MAX_SEED)
     cell = None if args.cell is None else parse_float("--cell", args.cell, 0.01, 2.5)
     out = check_out_dir(args.out, "--out")
-    check_own_set(out, "pddl")  # another command's results are never replaced by pddl's
+    # another command's results, a user's file or a link are never replaced by pddl's
+    check_set_targets(out, ("domain.pddl", "problem.pddl", "plan.txt", "pddl.json"), command="pddl")
     if (out / "sweep.json").exists():
         raise DiscreteActionsError(f"--out {args.out!r} holds a sweep (sweep.json); choose another folder")
     p = practice.load_practice(args.preconditions, "--preconditions")
@@ -610,7 +612,8 @@ def _agg() -> None:
 
 
 def _reproduce(args: argparse.Namespace) -> int:
-    from .files import check_out_dir, check_own_set
+    from .config import METHODS
+    from .files import check_out_dir, check_set_targets
     from .pipeline import Pipeline
 
     methods = _methods(args)  # a flag conflict is an error before any work
@@ -618,7 +621,16 @@ def _reproduce(args: argparse.Namespace) -> int:
     out = check_out_dir(args.out, "--out")  # before the work, not after it
     if (out / "sweep.json").exists():  # a sweep's folder: its files are never mixed with a result set
         raise DiscreteActionsError(f"--out {args.out!r} holds a sweep (sweep.json); choose another folder")
-    check_own_set(out, "reproduce")  # plan's results are never replaced by reproduce's
+    # Before the work: never a file of the user's, a changed one, a link among the targets, or
+    # another command's set (files.check_set_targets; write_set checks again under the lock).
+    from .report import SET_FILES as set_files
+
+    if len(methods) == 1:
+        check_set_targets(out, set_files, command="reproduce")
+    else:
+        check_set_targets(out, ("summary.md",), command="reproduce", folders=METHODS)
+        for m in METHODS:
+            check_set_targets(out / m, set_files)
     t0 = time.perf_counter()
     es = _data(args.data)
     pipe = Pipeline(es)

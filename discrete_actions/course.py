@@ -21,7 +21,7 @@ from pathlib import Path
 import nbformat
 
 from .checks import DiscreteActionsError
-from .files import check_out_dir, package_dir, read_manifest, write_set
+from .files import check_out_dir, check_set_targets, package_dir, read_manifest, write_set
 
 SOLUTION_TAG = "solution"
 
@@ -156,19 +156,17 @@ def copy_course(dest: str | os.PathLike, student: bool = False, force: bool = Fa
     folders = [n for n in [*contents, MANIFEST] if (dest / n).is_dir()]
     if folders:
         raise DiscreteActionsError(f"{where} holds a folder named {_names(folders)} where a file must go; move it away")
+    # Never a student's file, an edited copy (its sha256 no longer the manifest's) or a link,
+    # --force or not (files.check_set_targets); then, without --force, nothing of ours either.
+    check_set_targets(dest, list(contents), MANIFEST, flag="DIR")
     ours = set((read_manifest(dest, MANIFEST) or {}).get("files", {}))
     present = [n for n in contents if os.path.lexists(dest / n)]
     stale = sorted(n for n in ours - set(contents) if os.path.lexists(dest / n))
     if not force and (present or stale):
         extra = f" ({_names(stale)} from an earlier copy would be removed)" if stale else ""
         raise DiscreteActionsError(
-            f"{where} already holds {_names(present + stale)}{extra}; pass --force to replace them"
+            f"{where} already holds {_names(present + stale)}{extra}, written by discrete-actions; "
+            "pass --force to replace them"
         )
-    foreign = [n for n in present if n not in ours]
-    if foreign:
-        raise DiscreteActionsError(
-            f"{where} holds {_names(foreign)}, which discrete-actions did not write (its manifest {MANIFEST} "
-            "does not list them); --force replaces only the package's own files: move them away first"
-        )
-    written = write_set(dest, contents, manifest_name=MANIFEST, info={"edition": edition})
+    written = write_set(dest, contents, manifest_name=MANIFEST, info={"edition": edition}, flag="DIR")
     return [p for p in written if p.name != MANIFEST]

@@ -299,6 +299,11 @@ def check_out_dir(path: str | os.PathLike, flag: str = "--out") -> Path:
     p = Path(value)
     _check_name(flag, value, p)
     try:
+        if os.path.islink(p) and not os.path.exists(p):
+            raise DiscreteActionsError(
+                f"{flag} {_short(value)!r} is a symbolic link to a missing {_short(os.readlink(p))!r}: "
+                "remove the link or create its target"
+            )
         st = _stat(p)
         if st is not None:
             if not os.path.isdir(p):
@@ -422,14 +427,17 @@ def read_manifest(folder: str | os.PathLike, manifest_name: str = "MANIFEST.json
     return doc
 
 
-def check_own_set(folder: str | os.PathLike, command: str, flag: str = "--out") -> None:
+def check_own_set(
+    folder: str | os.PathLike, command: str, flag: str = "--out", manifest_name: str = "MANIFEST.json"
+) -> None:
     """Refuse a folder whose set another command wrote (``reproduce --out`` over ``plan``'s
-    results): replacing that set would delete the other command's files. Call it before the work."""
-    doc = read_manifest(folder)
+    results): replacing that set would delete the other command's files. Call it before the
+    work; ``write_set`` repeats it under the folder's lock (two commands at once)."""
+    doc = read_manifest(folder, manifest_name)
     other = None if doc is None else doc.get("command")
     if other is not None and other != command:
         raise DiscreteActionsError(
-            f"{flag} {_short(os.fspath(folder))!r} holds the results of {other!r} (MANIFEST.json); "
+            f"{flag} {_short(os.fspath(folder))!r} holds the results of {other!r} ({manifest_name}); "
             f"{command} would replace them: choose another folder"
         )
 
@@ -482,69 +490,239 @@ def is_complete(folder: str | os.PathLike, manifest_name: str = "MANIFEST.json")
     return True
 
 
+def _next_name(manifest_name: str) -> str:
+    """The hidden name of the manifest ``write_set`` is about to put in place: a SIGKILL during
+    the renames leaves it beside the new files, so that they are still known as the package's."""
+    return f".{manifest_name}.next"
+
+
+def _prev_name(manifest_name: str) -> str:
+    """The hidden name the old manifest has during the renames (its files, after a SIGKILL there)."""
+    return f".{manifest_name}.prev"
+
+
+def _known(folder: Path, manifest_name: str) -> dict[str, set[str]]:
+    """Each file name the package wrote in ``folder`` -> the sha256s it wrote there (the
+    manifest's and, after a SIGKILL during the renames, the new and the old one's)."""
+    known: dict[str, set[str]] = {}
+    for name in (manifest_name, _next_name(manifest_name), _prev_name(manifest_name)):
+        doc = read_manifest(folder, name)
+        for file, digest in (doc or {}).get("files", {}).items():
+            known.setdefault(file, set()).add(digest)
+    return known
+
+
+def check_set_targets(
+    folder: str | os.PathLike,
+    names: list[str] | tuple[str, ...],
+    manifest_name: str = "MANIFEST.json",
+    command: str | None = None,
+    flag: str = "--out",
+    folders: tuple[str, ...] = (),
+) -> None:
+    """Refuse, in one line naming ``flag``, a folder where writing the set ``names`` would lose
+    a file the package did not write: a target (or the manifest) that is a symbolic link or a
+    folder, a file the manifest does not list, a file whose bytes no longer match the sha256
+    the manifest holds (the user edited it), an old set's file the new one would delete that
+    was changed, or (``command`` given) another command's set. ``folders`` are subfolders the
+    set writes into (``reproduce --method both``): each must be absent or a real folder.
+    Nothing is changed. ``write_set`` calls it under the folder's lock; call it before the work
+    too, so that the refusal comes at once."""
+    folder = Path(folder)
+    shown = f"{flag} {_short(os.fspath(folder))!r}"
+    if os.path.islink(folder) and not os.path.exists(folder):
+        raise DiscreteActionsError(f"{shown} is a symbolic link to a missing {_short(os.readlink(folder))!r}")
+    if not os.path.isdir(folder):
+        if os.path.lexists(folder):
+            raise DiscreteActionsError(f"{shown} exists and is not a folder")
+        return  # nothing there yet: nothing to lose
+    if command is not None:
+        check_own_set(folder, command, flag, manifest_name)
+    for name in folders:
+        p = folder / name
+        if os.path.islink(p):
+            raise DiscreteActionsError(
+                f"{shown}: {name} is a symbolic link; discrete-actions writes only into real folders there "
+                "(it would write through the link): move it away or choose another folder"
+            )
+        if os.path.lexists(p) and not p.is_dir():
+            raise DiscreteActionsError(
+                f"{shown} holds a file named {name} where a folder must go: move it away or choose another folder"
+            )
+    known = _known(folder, manifest_name)
+    doc = read_manifest(folder, manifest_name)
+    mp = folder / manifest_name
+    if os.path.lexists(mp) and (os.path.islink(mp) or doc is None):
+        raise DiscreteActionsError(
+            f"{shown} holds {manifest_name}, which is not a manifest discrete-actions wrote: "
+            "move it away or choose another folder"
+        )
+    stale = [n for n in (doc or {}).get("files", {}) if n not in names]
+    for name in [*names, *stale]:
+        p = folder / name
+        if not os.path.lexists(p):
+            continue
+        if os.path.islink(p):
+            raise DiscreteActionsError(
+                f"{shown}: {name} is a symbolic link; discrete-actions replaces only regular files it wrote: "
+                "move it away or choose another folder"
+            )
+        if p.is_dir():
+            raise DiscreteActionsError(f"{shown} holds a folder named {name} where a file must go: move it away")
+        if name not in known:
+            raise DiscreteActionsError(
+                f"{shown} holds {name}, which discrete-actions did not write ({manifest_name} does not list it): "
+                "move it away or choose another folder"
+            )
+        try:
+            digest = _sha256(p)
+        except OSError as e:
+            raise DiscreteActionsError(f"{shown}: cannot read {name} ({_why(e)})") from None
+        if digest not in known[name]:
+            raise DiscreteActionsError(
+                f"{shown} holds {name}, changed since discrete-actions wrote it (it no longer matches "
+                f"{manifest_name}): rename or move it to keep it, or delete it, then run again"
+            )
+
+
+def _stage(folder: Path, files: Mapping[str, Content], names: list[str], staged: dict[Path, Path]) -> dict[str, str]:
+    """Write each file whole to a temporary name beside its target; return the sha256s."""
+    digests: dict[str, str] = {}
+    for name in names:
+        fd, tmp = _temp_path(folder / name)
+        staged[folder / name] = tmp
+        with os.fdopen(fd, "wb") as f:
+            content = files[name]
+            if isinstance(content, (bytes, bytearray, memoryview)):
+                f.write(content)
+            else:
+                content(f)
+            f.flush()
+            os.fsync(f.fileno())
+        digests[name] = _sha256(tmp)
+        fault("set-staged")
+    return digests
+
+
+def _make_folder(folder: Path, created: list[Path]) -> None:
+    """``folder.mkdir(parents=True)``, noting each folder made (to remove it if the write fails)."""
+    missing = []
+    p = folder
+    while not os.path.lexists(p) and p != p.parent:
+        missing.append(p)
+        p = p.parent
+    for p in reversed(missing):
+        with contextlib.suppress(FileExistsError):
+            p.mkdir()
+            created.append(p)
+
+
+def _remove_created(created: list[Path], manifest_name: str) -> None:
+    """Remove the folders a failed write made, if nothing but its lock is in them."""
+    for p in reversed(created):
+        with contextlib.suppress(OSError):
+            if set(os.listdir(p)) <= {f".{manifest_name}.lock"}:
+                with contextlib.suppress(FileNotFoundError):
+                    os.unlink(p / f".{manifest_name}.lock")
+                p.rmdir()
+
+
 def write_set(
     folder: str | os.PathLike,
     files: Mapping[str, Content],
     manifest_name: str = "MANIFEST.json",
     info: Mapping[str, object] | None = None,
+    parts: Mapping[str, tuple[Mapping[str, Content], Mapping[str, object]]] | None = None,
+    flag: str = "--out",
 ) -> list[Path]:
     """Write ``files`` (name -> bytes, or a function that writes to a binary file) into
     ``folder`` as one set; return the paths written, the manifest last.
 
+    ``parts`` (subfolder name -> (files, info)) are sets written into subfolders of ``folder``
+    that belong with it (``reproduce --method both``): the top manifest names each part's set,
+    and all of them are staged before any is put in place, so that they change together.
+
     Every file is first written whole to a temporary name beside its target; then, holding the
-    folder's lock, the old manifest is removed, the new files are renamed into place, the old
-    set's files that the new one lacks are deleted (only those its manifest names: never a file
-    the package did not write), and the manifest (``{"schema", "set", "files": {name:
-    sha256}}`` and ``info``) is written last, atomically. A failure before the renames leaves
-    the older set whole; one during them (SIGKILL) leaves files that do not match any
-    manifest, which ``is_complete`` reports as incomplete (Ctrl-C and SIGTERM are held back
-    during the renames, so they never do that). Concurrent writers take turns at the
-    renames, so the last complete set wins and sets never mix. ``folder`` is created if needed;
-    a target that is a folder is an error before anything is written.
+    folders' locks and with Ctrl-C and SIGTERM held back, the targets are checked again
+    (``check_set_targets``: never a file the package did not write or one the user changed,
+    never another command's set, named by ``info["command"]``), and for each part and then the
+    top folder: the new manifest is written under a hidden name, the old one removed, the new
+    files renamed into place, the old set's files that the new one lacks deleted, and the new
+    manifest renamed into place last (the old one keeps a hidden name meanwhile, so that after a
+    SIGKILL there every file in the folder is still known as the package's). A failure or a
+    signal before the renames leaves every older set whole (and removes the folders this call
+    created); a SIGKILL during them leaves files that do not match any manifest, which
+    ``is_complete`` reports as incomplete.
+    Concurrent writers take turns at the renames, so the last complete set wins and sets never
+    mix.
     """
     folder = Path(folder)
-    names = [_check_set_name(n, manifest_name) for n in files]
-    for name in [*names, manifest_name]:
-        if (folder / name).is_dir():
-            raise DiscreteActionsError(f"cannot write {name} in {str(folder)!r}: a folder of that name is in the way")
-    folder.mkdir(parents=True, exist_ok=True)
-    clean_leftovers(folder)
-    staged: dict[str, Path] = {}
-    digests: dict[str, str] = {}
+    parts = dict(parts or {})
+    command = (info or {}).get("command")
+    command = command if isinstance(command, str) else None
+    plan: list[tuple[Path, Mapping[str, Content], list[str], dict[str, object]]] = []
+    for name, (part_files, part_info) in parts.items():
+        _check_set_name(name, manifest_name)
+        plan.append(
+            (folder / name, part_files, [_check_set_name(n, manifest_name) for n in part_files], dict(part_info))
+        )
+    plan.append((folder, files, [_check_set_name(n, manifest_name) for n in files], dict(info or {})))
+    for where, _, names, _ in plan:
+        for name in [*names, manifest_name]:
+            if (where / name).is_dir():
+                raise DiscreteActionsError(
+                    f"cannot write {name} in {str(where)!r}: a folder of that name is in the way"
+                )
+    created: list[Path] = []
+    staged: dict[Path, Path] = {}
     try:
-        for name in names:
-            fd, tmp = _temp_path(folder / name)
-            staged[name] = tmp
-            with os.fdopen(fd, "wb") as f:
-                content = files[name]
-                if isinstance(content, (bytes, bytearray, memoryview)):
-                    f.write(content)
-                else:
-                    content(f)
-                f.flush()
-                os.fsync(f.fileno())
-            digests[name] = _sha256(tmp)
-            fault("set-staged")
-        doc = dict(info or {}) | {"schema": SET_SCHEMA, "set": secrets.token_hex(8), "files": digests}
-        with _lock(folder, manifest_name), _signals_deferred():
-            old = read_manifest(folder, manifest_name)
-            with contextlib.suppress(FileNotFoundError):
-                os.unlink(folder / manifest_name)
-            for i, name in enumerate(names):
-                os.replace(staged.pop(name), folder / name)
-                if i == 0:
-                    fault("set-replacing")
-            for name in (old or {}).get("files", {}):
-                if name not in digests:
-                    with contextlib.suppress(FileNotFoundError):
-                        os.unlink(folder / name)
-            write_text(folder / manifest_name, json.dumps(doc, indent=2, sort_keys=True) + "\n")
+        docs = []
+        set_ids: dict[str, str] = {}
+        for where, content, names, extra in plan:
+            _make_folder(where, created)
+            clean_leftovers(where)
+            digests = _stage(where, content, names, staged)
+            if where == folder and parts:
+                extra["parts"] = dict(set_ids)
+            set_id = secrets.token_hex(8)
+            set_ids[where.name] = set_id
+            docs.append(extra | {"schema": SET_SCHEMA, "set": set_id, "files": digests})
+            fault("part-staged")
+        with contextlib.ExitStack() as stack:
+            stack.enter_context(_lock(folder, manifest_name))
+            for where, *_ in plan[:-1]:
+                stack.enter_context(_lock(where, manifest_name))
+            stack.enter_context(_signals_deferred())
+            check_set_targets(folder, plan[-1][2], manifest_name, command, flag, folders=tuple(parts))
+            for where, _, names, _ in plan[:-1]:
+                check_set_targets(where, names, manifest_name, None, flag)
+            for i, ((where, _, names, _), doc) in enumerate(zip(plan, docs, strict=True)):
+                old = read_manifest(where, manifest_name)
+                pending = where / _next_name(manifest_name)
+                write_text(pending, json.dumps(doc, indent=2, sort_keys=True) + "\n")
+                with contextlib.suppress(FileNotFoundError):
+                    os.replace(where / manifest_name, where / _prev_name(manifest_name))
+                for j, name in enumerate(names):
+                    os.replace(staged.pop(where / name), where / name)
+                    if i == 0 and j == 0:
+                        fault("set-replacing")
+                for name in (old or {}).get("files", {}):
+                    if name not in doc["files"]:
+                        with contextlib.suppress(FileNotFoundError):
+                            os.unlink(where / name)
+                os.replace(pending, where / manifest_name)
+                with contextlib.suppress(FileNotFoundError):
+                    os.unlink(where / _prev_name(manifest_name))
     except BaseException:
         for tmp in staged.values():
             with contextlib.suppress(FileNotFoundError):
                 os.unlink(tmp)
+        _remove_created(created, manifest_name)
         raise
-    return [folder / n for n in names] + [folder / manifest_name]
+    paths: list[Path] = []
+    for where, _, names, _ in plan:
+        paths += [where / n for n in names] + [where / manifest_name]
+    return paths
 
 
 PACKAGE_DIRS = {"notebooks": "notebooks", "data": "data", "study": "docs/study", "docs": "docs"}  # as in pyproject.toml

@@ -500,6 +500,9 @@ def write(
     return write_set(out, files, info={"command": "plan", "data": data})
 
 
+SET_FILES = ("plan.json", "models.json", "plan.png")  # what ``write`` puts in the folder
+
+
 # -- planning with preconditions (notebook 11) --------------------------------------------------
 class SonarMap:
     """The planner's map of pen ``seed``: its walls and its immovable boxes (not the movable

@@ -16,7 +16,7 @@ import numpy as np
 from .checks import DiscreteActionsError
 from .config import METHOD_TEXT, METHODS, TESTS, Config, alphabet_label
 from .experiences import ExperienceSet
-from .files import atomic_write, read_manifest, write_set
+from .files import atomic_write, write_set
 from .pipeline import Result
 
 
@@ -294,10 +294,8 @@ def save_figure(fig, path: Path) -> None:
         f.write(png_bytes(fig))
 
 
-def write(result: Result, es: ExperienceSet, out: Path, data: str | None = None) -> list[Path]:
-    """Write actions.json, figure1.png, figure2.png and summary.md into ``out`` as one set
-    (``files.write_set``): they appear together, with MANIFEST.json last, or not at all, and an
-    older complete set survives a failed run (data/README.md, "The file contract")."""
+def _set_files(result: Result, es: ExperienceSet, data: str | None) -> dict[str, bytes]:
+    """The four files of one method's set: actions.json, figure1.png, figure2.png, summary.md."""
     import matplotlib.pyplot as plt
 
     from . import figures
@@ -309,20 +307,29 @@ def write(result: Result, es: ExperienceSet, out: Path, data: str | None = None)
         files[name] = png_bytes(fig)
         plt.close(fig)
     files["summary.md"] = summary_markdown(result, es).encode()
+    return files
+
+
+SET_FILES = ("actions.json", "figure1.png", "figure2.png", "summary.md")  # one method's set
+
+
+def write(result: Result, es: ExperienceSet, out: Path, data: str | None = None) -> list[Path]:
+    """Write actions.json, figure1.png, figure2.png and summary.md into ``out`` as one set
+    (``files.write_set``): they appear together, with MANIFEST.json last, or not at all, and an
+    older complete set survives a failed run (data/README.md, "The file contract")."""
+    files = _set_files(result, es, data)
     return write_set(out, files, info={"command": "reproduce", "method": result.config.method, "data": data})
 
 
 def write_both(results: dict[str, Result], es: ExperienceSet, out: Path, data: str | None = None) -> list[Path]:
-    """``--method both``: each method's four files in ``out``/NAME/ (``write``) and one
-    ``out``/summary.md with the paper's method first (``both_markdown``)."""
+    """``--method both``: each method's four files in ``out``/NAME/ and one ``out``/summary.md
+    with the paper's method first (``both_markdown``), as one set of sets (``files.write_set``
+    with ``parts``): every file is staged before any is renamed, so a failure or a signal
+    leaves the older complete set whole, and the top manifest names each method's set."""
     text = both_markdown(results, es)  # checks results before anything is written
-    paths = []
-    parts = {}
-    for name in METHODS:
-        paths += write(results[name], es, out / name, data)
-        parts[name] = read_manifest(out / name)["set"]  # type: ignore[index]  # just written
-    # The top manifest, written last, names each method's set: a run stopped between the parts
-    # leaves DIR incomplete (files.read_set), never a complete-looking mix of two runs.
-    info = {"command": "reproduce", "method": "both", "data": data, "parts": parts}
-    paths += write_set(out, {"summary.md": text.encode()}, info=info)
-    return paths
+    parts = {
+        name: (_set_files(results[name], es, data), {"command": "reproduce", "method": name, "data": data})
+        for name in METHODS
+    }
+    info = {"command": "reproduce", "method": "both", "data": data}
+    return write_set(out, {"summary.md": text.encode()}, info=info, parts=parts)

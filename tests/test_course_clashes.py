@@ -23,8 +23,9 @@ def has_solutions(path) -> bool:
 
 def test_a_teachers_guide_already_there_is_a_clash_and_never_replaced(tmp_path):
     (tmp_path / course.GUIDE).write_text("my own guide")
-    with pytest.raises(DiscreteActionsError, match=r"already holds TEACHERS_GUIDE.md; pass --force"):
-        course.copy_course(tmp_path)
+    for force in (False, True):  # never "pass --force" for a file --force would refuse (issue 16)
+        with pytest.raises(DiscreteActionsError, match=r"TEACHERS_GUIDE.md, which discrete-actions did not write"):
+            course.copy_course(tmp_path, force=force)
     with pytest.raises(DiscreteActionsError, match=r"TEACHERS_GUIDE.md, which discrete-actions did not write"):
         course.copy_course(tmp_path, force=True)
     assert listing(tmp_path) == [course.GUIDE] and (tmp_path / course.GUIDE).read_text() == "my own guide"
@@ -44,15 +45,40 @@ def test_a_folder_where_a_notebook_must_go_fails_before_anything_is_written(tmp_
 
 def test_force_replaces_the_packages_files_and_keeps_the_users(tmp_path):
     course.copy_course(tmp_path)
-    (tmp_path / NOTEBOOKS[0]).write_text("a student's edits")  # the package's file, edited
     (tmp_path / "my_notes.md").write_text("mine")  # not the package's
-    with pytest.raises(DiscreteActionsError, match=f"already holds {NOTEBOOKS[0]}"):
+    with pytest.raises(DiscreteActionsError, match=f"already holds {NOTEBOOKS[0]}.*, written by discrete-actions"):
         course.copy_course(tmp_path)
-    assert (tmp_path / NOTEBOOKS[0]).read_text() == "a student's edits"
+    (tmp_path / NOTEBOOKS[0]).unlink()  # a notebook deleted: --force restores it
     course.copy_course(tmp_path, force=True)
-    assert (tmp_path / NOTEBOOKS[0]).read_text() != "a student's edits"
     assert (tmp_path / "my_notes.md").read_text() == "mine"
     assert files.is_complete(tmp_path, course.MANIFEST)
+
+
+def test_force_never_replaces_a_students_edits_or_a_link(tmp_path):
+    """Finding 3 (hostile reader): a file whose sha256 no longer matches the manifest is the
+    student's, and a symbolic link among the targets is the user's: --force refuses both."""
+    course.copy_course(tmp_path / "c")
+    edited = tmp_path / "c" / NOTEBOOKS[0]
+    edited.write_text('{"edited": true}')
+    with pytest.raises(DiscreteActionsError, match=f"holds {NOTEBOOKS[0]}, changed since discrete-actions wrote it"):
+        course.copy_course(tmp_path / "c", force=True)
+    assert edited.read_text() == '{"edited": true}'
+    precious = tmp_path / "precious.txt"
+    precious.write_text("keep")
+    (tmp_path / "d").mkdir()
+    (tmp_path / "d" / "glossary.md").symlink_to(precious)
+    for force in (False, True):
+        with pytest.raises(DiscreteActionsError, match="glossary.md is a symbolic link"):
+            course.copy_course(tmp_path / "d", force=force)
+    assert (tmp_path / "d" / "glossary.md").is_symlink() and precious.read_text() == "keep"
+
+
+def test_an_interrupted_course_removes_the_folder_it_made(tmp_path, monkeypatch):
+    """Finding 10: a DIR the command created is removed if the copy fails before the set is in place."""
+    monkeypatch.setenv(files.FAULT_ENV, "set-staged:raise")
+    with pytest.raises(OSError, match="fault injected"):
+        course.copy_course(tmp_path / "new" / "deeper")
+    assert list(tmp_path.iterdir()) == []
 
 
 def test_student_force_over_a_teachers_copy_leaves_no_guide_and_no_solutions(tmp_path):
@@ -91,5 +117,5 @@ def test_cli_course_clash_is_one_line(tmp_path, capsys):
     (tmp_path / course.GUIDE).write_text("mine")
     assert cli.main(["course", str(tmp_path)]) == 2
     err = capsys.readouterr().err
-    assert err.count("\n") == 1 and "TEACHERS_GUIDE.md" in err and "--force" in err
+    assert err.count("\n") == 1 and "TEACHERS_GUIDE.md" in err and "move it away" in err and "--force" not in err
     assert listing(tmp_path) == [course.GUIDE]

@@ -1,0 +1,127 @@
+"""The user's files are never lost (issue 16, the hostile reader's findings 1, 2, 5, 7, 8, 10):
+a command that writes a set refuses, before any work, a folder where the set would replace a
+file the package did not write, a file the user changed, or write through a symbolic link; and
+``files.write_set`` repeats the check under the folder's lock. Each case exits 2 in one line
+and leaves every file as it was."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import pytest
+from hostile import tiny
+
+from discrete_actions import cli, files
+from discrete_actions.checks import DiscreteActionsError
+from discrete_actions.experiences import save
+
+REP = ["reproduce", "--L", "2", "--M", "5", "--k", "2", "--randomizations", "5"]
+
+
+@pytest.fixture
+def here(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    save(tiny(), tmp_path / "tiny.npz")
+    return tmp_path
+
+
+def refused(capsys, argv: list[str], *fragments: str) -> str:
+    assert cli.main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith("error: "), err
+    for f in fragments:
+        assert f in err, (f, err)
+    return err
+
+
+@pytest.mark.parametrize(
+    ("argv", "name"),
+    [
+        ([*REP, "--data", "tiny.npz", "--method", "paper"], "summary.md"),
+        ([*REP, "--data", "tiny.npz", "--method", "paper"], "figure1.png"),
+        ([*REP, "--data", "tiny.npz", "--method", "both"], "paper/actions.json"),
+        (["plan", "--data", "tiny.npz", "--trials", "1"], "plan.json"),
+        (["pddl", "--data", "tiny.npz", "--preconditions", "tiny.npz"], "plan.txt"),
+    ],
+)
+def test_a_users_file_with_a_set_files_name_is_refused_before_the_work(here, capsys, argv, name):
+    target = here / "o" / name
+    target.parent.mkdir(parents=True)
+    target.write_text("my own")
+    refused(capsys, [*argv, "--out", "o"], f"{Path(name).name}, which discrete-actions did not write", "move it away")
+    assert target.read_text() == "my own"
+
+
+def test_a_symlinked_subfolder_is_never_written_through(here, capsys):
+    (here / "userstuff").mkdir()
+    (here / "userstuff" / "actions.json").write_text("keep")
+    (here / "o").mkdir()
+    (here / "o" / "paper").symlink_to("../userstuff")
+    refused(capsys, [*REP, "--data", "tiny.npz", "--method", "both", "--out", "o"], "paper is a symbolic link")
+    (here / "o" / "summary.md").symlink_to("../userstuff/actions.json")
+    refused(capsys, [*REP, "--data", "tiny.npz", "--method", "paper", "--out", "o"], "summary.md is a symbolic link")
+    assert (here / "userstuff" / "actions.json").read_text() == "keep"
+
+
+def test_a_file_where_a_method_folder_must_go_is_refused_before_the_work(here, capsys):
+    (here / "o").mkdir()
+    (here / "o" / "paper").write_text("x")
+    refused(capsys, [*REP, "--data", "tiny.npz", "--method", "both", "--out", "o"], "file named paper where a folder")
+    assert (here / "o" / "paper").read_text() == "x"
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        [*REP, "--data", "tiny.npz", "--out", "dangling"],
+        ["plan", "--data", "tiny.npz", "--out", "dangling"],
+        ["course", "dangling"],
+        [
+            "sweep",
+            "--seeds",
+            "0",
+            "--wheels",
+            "2",
+            "--null",
+            "1",
+            "--open-space",
+            "1",
+            "--no-progress",
+            "--out",
+            "dangling",
+        ],
+    ],  # fmt: skip
+)
+def test_a_dangling_symlink_as_out_is_refused_before_the_work(here, capsys, argv):
+    os.symlink("/nonexistent/xx", here / "dangling")
+    refused(capsys, argv, "'dangling' is a symbolic link to a missing '/nonexistent/xx'")
+    assert os.path.islink(here / "dangling") and not os.path.exists(here / "dangling")
+
+
+def test_a_changed_file_of_the_set_is_the_users(tmp_path):
+    files.write_set(tmp_path, {"summary.md": b"ours", "a.json": b"{}"}, info={"command": "reproduce"})
+    (tmp_path / "summary.md").write_text("edited by hand")
+    with pytest.raises(DiscreteActionsError, match="summary.md, changed since discrete-actions wrote it"):
+        files.write_set(tmp_path, {"summary.md": b"new", "a.json": b"{}"}, info={"command": "reproduce"})
+    with pytest.raises(DiscreteActionsError, match="summary.md, changed since"):  # nor deleted as stale
+        files.write_set(tmp_path, {"a.json": b"[]"}, info={"command": "reproduce"})
+    assert (tmp_path / "summary.md").read_text() == "edited by hand"
+    assert not [p for p in tmp_path.iterdir() if files.is_leftover(p.name)]
+
+
+def test_another_commands_set_is_refused_under_the_lock(tmp_path):
+    """Finding 5: two commands into one empty folder at once both pass the check before the
+    work; the second to reach the renames must refuse, not replace the first one's set."""
+    files.write_set(tmp_path, {"plan.json": b"{}"}, info={"command": "plan"})
+    with pytest.raises(DiscreteActionsError, match="holds the results of 'plan'"):
+        files.write_set(tmp_path, {"summary.md": b"x"}, info={"command": "reproduce"})
+    assert files.read_set(tmp_path)["command"] == "plan"
+    assert sorted(p.name for p in tmp_path.iterdir() if not p.name.startswith(".")) == ["MANIFEST.json", "plan.json"]
+
+
+def test_a_failed_write_removes_the_folders_it_made(tmp_path, monkeypatch):
+    monkeypatch.setenv(files.FAULT_ENV, "part-staged:raise")
+    with pytest.raises(OSError, match="fault injected"):
+        files.write_set(tmp_path / "a" / "b", {"x.md": b"x"}, parts={"p": ({"y.md": b"y"}, {})})
+    assert list(tmp_path.iterdir()) == []
