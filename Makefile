@@ -52,7 +52,7 @@ screenshots: $(STAMP)
 
 # Regenerate the shipped experience set (tests/test_data.py checks it matches).
 data: $(STAMP)
-	$(PY) -m discrete_actions simulate --seed 0 --out data/experiences.npz
+	$(PY) -m discrete_actions simulate --seed 0 --force --out data/experiences.npz
 
 # The study of issue 15 (discrete_actions/study.py): its sweeps into $(STUDY_DIR) (resumable),
 # then docs/study.md and docs/img/study_*.png from the results committed beside the page.

@@ -234,6 +234,7 @@ def build_parser() -> argparse.ArgumentParser:
                           f"[{-MAX_WHEEL_SPEED:g}, {MAX_WHEEL_SPEED:g}]; a negative LOW needs the = form, "
                           "--param-range=-50,300)")  # fmt: skip
     sim.add_argument("--out", required=True, help="output .npz file (written atomically)")
+    sim.add_argument("--force", action="store_true", help="replace the shipped experience set (data/experiences.npz)")
 
     rep = command("reproduce", "learn the discrete actions and write the paper's figures")
     _data_argument(rep)
@@ -397,7 +398,7 @@ def _first_line(e: BaseException) -> str:
 
 def _simulate(args: argparse.Namespace) -> int:
     from .checks import MAX_SEED
-    from .experiences import DURATION_RANGE, MAX_RUNS, check_out_path, check_plan, collect, save
+    from .experiences import DURATION_RANGE, MAX_RUNS, check_out_path, check_plan, check_replace, collect, save
     from .report import describe
 
     names = {
@@ -411,6 +412,7 @@ def _simulate(args: argparse.Namespace) -> int:
     param_range = _param_range(args.param_range)
     check_plan(seed, wheels, null, open_space, param_range, DURATION_RANGE, names)  # the ranges, with the flags
     out = check_out_path(args.out, "--out")  # before the simulation, not after it
+    check_replace(out, "--out", args.force)  # never a file that is not an experience set, nor the shipped one
     t0 = time.perf_counter()
     es = collect(seed=seed, n_wheels=wheels, n_null=null, n_open_space=open_space, param_range=param_range)
     save(es, out)
@@ -480,7 +482,7 @@ def _learned(args: argparse.Namespace):
 def _practice(args: argparse.Namespace) -> int:
     from . import practice
     from .checks import MAX_SEED
-    from .experiences import check_out_path
+    from .experiences import check_out_path, check_replace
 
     runs = parse_int("--runs", args.runs, 1, MAX_PRACTICE_RUNS)
     duration = (
@@ -491,6 +493,7 @@ def _practice(args: argparse.Namespace) -> int:
     layouts = practice.LAYOUTS if args.layouts is None else parse_int("--layouts", args.layouts, 2, 1000)
     seed = parse_int("--seed", args.seed, 0, MAX_SEED)
     out = check_out_path(args.out, "--out")  # before the work, not after it
+    check_replace(out, "--out")  # never a file that is not an experience set, nor the shipped one
     t0 = time.perf_counter()
     pipe, cfg, models = _learned(args)
     result = pipe.run(cfg)

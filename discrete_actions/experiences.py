@@ -17,6 +17,7 @@ reads schema-1 files too (they lack the truth fields, which load as None: unknow
 
 from __future__ import annotations
 
+import contextlib
 import errno
 import json
 import math
@@ -436,6 +437,40 @@ def check_out_path(path: str | os.PathLike, name: str = "out") -> Path:
     """``path`` as a Path if an experience set can be written there: a name ending in .npz, not
     a folder, in an existing folder the process can write in (``files.check_out_file``)."""
     return check_out_file(path, name, ".npz")
+
+
+def is_experience_file(path: str | os.PathLike) -> bool:
+    """Is ``path`` an experience set (.npz whose ``schema`` is one ``load`` reads)? Only the
+    header is read: the zip's names and the small ``schema`` array."""
+    try:
+        if not zipfile.is_zipfile(path):
+            return False
+        with np.load(path, allow_pickle=False) as z:
+            return "schema" in z.files and str(z["schema"]) in SCHEMAS
+    except (OSError, ValueError, zipfile.BadZipFile, EOFError):
+        return False
+
+
+def check_replace(path: str | os.PathLike, flag: str = "--out", force: bool = False) -> None:
+    """Refuse to replace, in one line naming ``flag``, a file that is not an experience set (a
+    thesis, a foreign .npz: ``is_experience_file``) or, unless ``force``, the shipped one
+    (``shipped_path``: the notebooks read it). Call it before the simulation."""
+    p = Path(path)
+    if not os.path.lexists(p):
+        return
+    shown = f"{flag} {str(p)!r}"
+    if os.path.islink(p) and not os.path.exists(p):
+        raise DiscreteActionsError(f"{shown} is a symbolic link to a missing {os.readlink(p)!r}: remove it first")
+    if not is_experience_file(p):
+        raise DiscreteActionsError(
+            f"{shown} exists and is not an experience set (no discrete-actions schema): "
+            "it is never replaced; choose another name or move it away"
+        )
+    with contextlib.suppress(OSError):
+        if not force and os.path.samefile(p, shipped_path()):
+            raise DiscreteActionsError(
+                f"{shown} is the shipped experience set the notebooks read: pass --force to replace it"
+            )
 
 
 def save(es: ExperienceSet, path: str | os.PathLike) -> Path:

@@ -125,3 +125,31 @@ def test_a_failed_write_removes_the_folders_it_made(tmp_path, monkeypatch):
     with pytest.raises(OSError, match="fault injected"):
         files.write_set(tmp_path / "a" / "b", {"x.md": b"x"}, parts={"p": ({"y.md": b"y"}, {})})
     assert list(tmp_path.iterdir()) == []
+
+
+SIM = ["simulate", "--wheels", "1", "--null", "0", "--open-space", "0"]
+
+
+def test_simulate_never_replaces_a_file_that_is_not_an_experience_set(here, capsys):
+    """Finding 6: a text file or a foreign .npz named as --out is refused, and so is the shipped set."""
+    import numpy as np
+
+    (here / "thesis.npz").write_text("thesis")
+    np.savez(here / "foreign.npz", x=np.arange(3))
+    before = (here / "foreign.npz").read_bytes()
+    for name in ("thesis.npz", "foreign.npz"):
+        refused(capsys, [*SIM, "--out", name], f"--out '{name}' exists and is not an experience set")
+    assert (here / "thesis.npz").read_text() == "thesis" and (here / "foreign.npz").read_bytes() == before
+
+
+def test_simulate_replaces_the_shipped_set_only_with_force(here, capsys, monkeypatch):
+    from discrete_actions.experiences import SHIPPED_ENV, load
+
+    monkeypatch.setenv(SHIPPED_ENV, str(here / "tiny.npz"))
+    before = (here / "tiny.npz").read_bytes()
+    refused(capsys, [*SIM, "--out", "tiny.npz"], "is the shipped experience set", "--force")
+    assert (here / "tiny.npz").read_bytes() == before
+    assert cli.main([*SIM, "--force", "--out", "tiny.npz"]) == 0
+    assert load(here / "tiny.npz").counts() == {"wheels": 1, "null": 0, "open_space": 0}
+    assert cli.main([*SIM, "--seed", "3", "--out", "again.npz"]) == 0  # an experience set is replaced freely
+    assert cli.main([*SIM, "--seed", "4", "--out", "again.npz"]) == 0
