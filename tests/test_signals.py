@@ -128,3 +128,30 @@ def test_a_signal_wrapped_by_numba_is_still_a_clean_exit(capsys, wrapped, code):
 
     assert cli.run_command(clustering) == code
     assert capsys.readouterr().err == ("interrupted\n" if code == 130 else "terminated\n")
+
+
+def old_both(folder: Path) -> dict:
+    """An older complete ``reproduce --method both`` set: a part per method and the top summary."""
+    parts = {m: (OLD, {"command": "reproduce", "method": m}) for m in ("paper", "all-centroids")}
+    files.write_set(folder, {"summary.md": b"old both\n"}, info={"command": "reproduce", "method": "both"}, parts=parts)
+    return files.read_set(folder)
+
+
+@pytest.mark.parametrize(("stage", "survives"), [("part-staged", True), ("set-replacing", False)])
+def test_method_both_is_one_set_a_signal_never_leaves_a_mix(tmp_path, planted, stage, survives):
+    """Finding 4 (hostile reader): a signal while ``--method both`` writes its two parts left the
+    paper part new and the rest old. Both parts are staged before any rename, and a signal during
+    the renames is held until the top manifest: the older set survives whole, or the new one is."""
+    out = tmp_path / "dd"
+    before = old_both(out)
+    argv = [a.format(planted=planted) for a in QUICK]
+    argv[argv.index("paper")] = "both"
+    p = start([*argv, "--out", str(out)], f"{stage}:pause")
+    wait_for(p, f"fault: paused at {stage}")
+    p.send_signal(signal.SIGINT)
+    finish(p, 130)
+    after = files.read_set(out)  # complete either way
+    assert (after == before) is survives and no_temporary_files(out)
+    for m in ("paper", "all-centroids"):
+        assert files.is_complete(out / m)
+        assert ((out / m / "actions.json").read_bytes() == OLD["actions.json"]) is survives
