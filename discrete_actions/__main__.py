@@ -1,7 +1,33 @@
-"""``python -m discrete_actions``: see ``discrete_actions.cli``."""
+"""``python -m discrete_actions``: see ``discrete_actions.cli``.
 
+A Ctrl-C or SIGTERM while the command line is still importing (numpy, the simulator) is one
+line and exit 130 or 143, as it is later (``cli.run_command``), never a traceback."""
+
+import signal
 import sys
 
-from .cli import main
+
+def _terminated(signum: int, frame: object) -> None:
+    raise SystemExit(128 + signum)
+
+
+signal.signal(signal.SIGTERM, _terminated)  # as files.exit_on_sigterm does, before its import
+try:
+    from .checks import DiscreteActionsError
+    from .files import fault
+
+    try:
+        fault("startup")  # the tests' hook: a signal during the imports
+    except DiscreteActionsError as e:  # a malformed hook: one line, exit 2 (bad input)
+        print(f"error: {e}", file=sys.stderr)
+        sys.exit(2)
+    from .cli import main
+except KeyboardInterrupt:
+    print("interrupted", file=sys.stderr)
+    sys.exit(130)
+except SystemExit as e:
+    if e.code == 143:
+        print("terminated", file=sys.stderr)
+    raise
 
 sys.exit(main())

@@ -53,6 +53,7 @@ from .checks import DiscreteActionsError
 _LEFTOVER = re.compile(r"^\.(?P<name>.+)\.(?P<pid>[0-9]+)\.(?P<rand>[0-9a-f]{8})\.tmp$")
 SET_SCHEMA = "discrete-actions/set/1"
 FAULT_ENV = "DISCRETE_ACTIONS_FAULT"  # test hook: STAGE:pause|raise|kill|interrupt|terminate
+_FAULT_ACTIONS = ("pause", "raise", "kill", "interrupt", "terminate")
 FAULT_DELAY = 0.5  # s: ``interrupt`` and ``terminate`` signal the process this long after the stage
 _NAME_MAX = 255  # bytes in one path component (Linux, macOS)
 _TMP_OVERHEAD = len(".") + len(".4194304.") + 8 + len(".tmp")  # what the temporary name adds
@@ -72,7 +73,12 @@ def fault(stage: str) -> None:
     value = os.environ.get(FAULT_ENV)
     if not value:
         return
-    want, _, action = value.partition(":")
+    want, sep, action = value.partition(":")
+    if not sep or not want or action not in _FAULT_ACTIONS:  # a typo is an error, never silently nothing
+        raise DiscreteActionsError(
+            f"{FAULT_ENV} must be STAGE:pause, STAGE:raise, STAGE:kill, STAGE:interrupt or STAGE:terminate, "
+            f"got {value!r}"
+        )
     if want != stage:
         return
     if action == "pause":
@@ -93,11 +99,6 @@ def fault(stage: str) -> None:
         timer = threading.Timer(FAULT_DELAY, os.kill, (os.getpid(), sig))
         timer.daemon = True
         timer.start()
-    else:
-        raise DiscreteActionsError(
-            f"{FAULT_ENV} must be STAGE:pause, STAGE:raise, STAGE:kill, STAGE:interrupt or STAGE:terminate, "
-            f"got {value!r}"
-        )
 
 
 # -- signals ----------------------------------------------------------------------------------

@@ -155,3 +155,23 @@ def test_method_both_is_one_set_a_signal_never_leaves_a_mix(tmp_path, planted, s
     for m in ("paper", "all-centroids"):
         assert files.is_complete(out / m)
         assert ((out / m / "actions.json").read_bytes() == OLD["actions.json"]) is survives
+
+
+@pytest.mark.parametrize(("sig", "code"), SIGNALS)
+def test_a_signal_while_the_command_line_starts_is_one_line(sig, code):
+    """Finding 9: a Ctrl-C in the first fraction of a second (the imports, the parser) printed a
+    KeyboardInterrupt traceback. The fault hook pauses before the CLI's imports."""
+    p = start(["summary", "--data", DATA], "startup:pause")
+    wait_for(p, "fault: paused at startup")
+    p.send_signal(sig)
+    finish(p, code)
+
+
+@pytest.mark.parametrize("spec", ["garbage", "write:explode", ":pause"])
+def test_a_malformed_fault_spec_is_a_clear_error(spec):
+    """Finding 16: ``DISCRETE_ACTIONS_FAULT=garbage`` was silently ignored."""
+    env = os.environ | {files.FAULT_ENV: spec, "PYTHONPATH": str(ROOT)}
+    run = subprocess.run([sys.executable, "-m", "discrete_actions", "summary", "--data", DATA], env=env,
+                         capture_output=True, text=True)  # fmt: skip
+    assert run.returncode == 2 and run.stderr.count("\n") == 1, run.stderr
+    assert files.FAULT_ENV in run.stderr and repr(spec) in run.stderr
