@@ -162,41 +162,50 @@ _EXIT = (
     "70 internal error (a bug: please report it); 130 Ctrl-C; 143 SIGTERM."
 )
 _RENAMES = "A Ctrl-C or SIGTERM during the renames is held back until the manifest is written: the new set is whole. "
+_OWN = (
+    "Before any work every target is checked: a file the manifest does not list (yours), one you changed "
+    "since (its sha256 no longer the manifest's), a symbolic link among the targets, or another command's "
+    "set is refused (exit 2) and left as it was; only the package's own unchanged files are replaced. "
+    "A failure or a signal before the renames leaves the older complete set whole and removes a DIR the "
+    "command created. "
+)
 CONTRACT = {
     "simulate": (
         "files: writes the --out .npz atomically (files.atomic_write): it appears whole when the command "
-        "succeeds; a failure or a signal leaves the old file (or none) as it was. " + _SIGNALS
+        "succeeds; a failure or a signal leaves the old file (or none) as it was. An existing --out is "
+        "replaced only if it is an experience set (its schema), and the shipped data/experiences.npz only "
+        "with --force. " + _SIGNALS
     ),
     "reproduce": (
         "files: writes DIR/actions.json, figure1.png, figure2.png, summary.md as one set (files.write_set): "
         "every file is written to a temporary name first, then renamed into place, with DIR/MANIFEST.json "
         "(each file's sha256) written last. With --method both: one such set in DIR/paper/ and in "
-        "DIR/all-centroids/, and DIR/summary.md with a MANIFEST.json naming both. A set is whole when its "
-        "manifest matches (files.is_complete); an older complete set survives a failure or a signal, and "
-        "only files a manifest names are replaced. " + _RENAMES + _SIGNALS
+        "DIR/all-centroids/, and DIR/summary.md with a MANIFEST.json naming both, staged together and "
+        "renamed together, so the older complete set or the new one is whole, never a mix. A set is whole "
+        "when its manifest matches (files.is_complete). " + _OWN + _RENAMES + _SIGNALS
     ),
     "summary": "files: reads --data, writes nothing.",
     "plan": (
         "files: writes DIR/plan.json, models.json, plan.png as one set with DIR/MANIFEST.json last "
-        "(files.write_set): whole or not at all; an older complete set survives a failure or a signal. "
-        + _RENAMES
-        + _SIGNALS
+        "(files.write_set): whole or not at all. " + _OWN + _RENAMES + _SIGNALS
     ),
     "course": (
         "files: writes the notebooks (and, for the teacher's edition, TEACHERS_GUIDE.md) into DIR as one set "
-        "with DIR/.discrete-actions-course.json last; every target is checked before anything is written; "
-        "--force replaces only files that manifest lists, never yours. " + _RENAMES + _SIGNALS
+        "with DIR/.discrete-actions-course.json last; every target is checked before anything is written: "
+        "without --force any file already there is refused; a file that manifest does not list, one you "
+        "changed since (its sha256), or a symbolic link is refused with --force too, never replaced. "
+        "A failure or a signal before the renames leaves the older copy whole and removes a DIR the "
+        "command created. " + _RENAMES + _SIGNALS
     ),
     "practice": (
         "files: writes the --out .npz (a schema-2 experience set with each run's action and outcome) "
         "atomically (files.atomic_write): whole when the command succeeds; a failure or a signal leaves the "
-        "old file (or none) as it was. " + _SIGNALS
+        "old file (or none) as it was. An existing --out is replaced only if it is an experience set and not "
+        "the shipped one. " + _SIGNALS
     ),
     "pddl": (
         "files: writes DIR/domain.pddl, problem.pddl, plan.txt, pddl.json as one set with DIR/MANIFEST.json "
-        "last (files.write_set): whole or not at all; an older complete set survives a failure or a signal. "
-        + _RENAMES
-        + _SIGNALS
+        "last (files.write_set): whole or not at all. " + _OWN + _RENAMES + _SIGNALS
     ),
     "doctor": (
         "files: writes nothing, except with --lab-settings JupyterLab's overrides.json in this environment "
