@@ -290,12 +290,30 @@ def _stat(path: Path) -> os.stat_result | None:
         return None
 
 
+def _package_folder(p: Path) -> str | None:
+    """The package folder ``p`` is (its source, or the shipped notebooks or data), or None: no
+    command writes its output there (the package would be changed, or its data mixed)."""
+    try:
+        real = p.resolve()
+    except (OSError, RuntimeError):
+        return None
+    source = Path(__file__).resolve().parent
+    if real == source or source in real.parents:
+        return "the package's source"
+    for name in ("data", "notebooks"):
+        with contextlib.suppress(OSError, DiscreteActionsError):
+            if real == package_dir(name).resolve():
+                return f"the package's {name} folder"
+    return None
+
+
 def check_out_dir(path: str | os.PathLike, flag: str = "--out") -> Path:
     """``path`` as a Path if the package can write its files in it: an existing writable
     folder, or one that can be created (its nearest existing ancestor a writable folder).
 
     Call it before computing, so that a bad ``--out`` fails in one line at once, not after the
-    work. Nothing is created."""
+    work. A dangling symbolic link and the package's own folders (its source, the shipped data
+    and notebooks) are refused. Nothing is created."""
     value = os.fspath(path)
     p = Path(value)
     _check_name(flag, value, p)
@@ -305,6 +323,9 @@ def check_out_dir(path: str | os.PathLike, flag: str = "--out") -> Path:
                 f"{flag} {_short(value)!r} is a symbolic link to a missing {_short(os.readlink(p))!r}: "
                 "remove the link or create its target"
             )
+        owner = _package_folder(p)
+        if owner is not None:
+            raise DiscreteActionsError(f"{flag} {_short(value)!r} is {owner}: choose a folder of your own")
         st = _stat(p)
         if st is not None:
             if not os.path.isdir(p):

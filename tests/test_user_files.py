@@ -153,3 +153,16 @@ def test_simulate_replaces_the_shipped_set_only_with_force(here, capsys, monkeyp
     assert load(here / "tiny.npz").counts() == {"wheels": 1, "null": 0, "open_space": 0}
     assert cli.main([*SIM, "--seed", "3", "--out", "again.npz"]) == 0  # an experience set is replaced freely
     assert cli.main([*SIM, "--seed", "4", "--out", "again.npz"]) == 0
+
+
+@pytest.mark.parametrize("which", ["data", "notebooks", "source", "source/sub"])
+def test_the_packages_own_folders_are_refused_as_out(here, capsys, which):
+    """Finding 14: ``reproduce --out <pkg>/data`` or ``--out <pkg>/discrete_actions`` was accepted."""
+    import discrete_actions
+
+    src = Path(discrete_actions.__file__).resolve().parent
+    folder = {"data": files.package_dir("data"), "notebooks": files.package_dir("notebooks"), "source": src,
+              "source/sub": src / "no_such_sub"}[which]  # fmt: skip
+    before = sorted(os.listdir(folder)) if folder.exists() else None
+    refused(capsys, [*REP, "--data", "tiny.npz", "--out", str(folder)], "is the package's", "choose a folder")
+    assert (sorted(os.listdir(folder)) if folder.exists() else None) == before
