@@ -228,7 +228,8 @@ def _bands(text, flag: str = "--band") -> tuple[int | None, ...]:
 
 
 def _distinct(values: tuple, flag: str) -> tuple:
-    repeated = sorted({str(v) for v in values if values.count(v) > 1})
+    # as the user types them: 'none' for a band of None
+    repeated = sorted({"none" if v is None else str(v) for v in values if values.count(v) > 1})
     if repeated:
         raise DiscreteActionsError(f"{flag} lists {', '.join(repeated)} more than once")
     return values

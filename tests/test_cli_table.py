@@ -208,6 +208,19 @@ ROWS = [
     R([*without(SWEEP, "--M"), "--M", "1000001", "--out", "s"], "--M", "1000001", "[1, 1000000]"),
     R([*without(SWEEP, "--M"), "--M", "10000", "--out", "s"], "--M 10000", "at most 3804"),
     R([*SWEEP, "--band", "-1", "--out", "s"], "--band", "-1", "[0, 1999]"),
+    R([*SWEEP, "--band", "none,None", "--out", "s"], "--band lists none more than once"),  # as typed, not None
+    # -- what an output path must not be (hostile reader's findings 1, 6, 7, 8) ----------------------
+    R([*SIM, "--out", "{thesis}"], "--out", "thesis.npz", "is not an experience set"),
+    R([*PRAC, "--out", "{thesis}"], "--out", "thesis.npz", "is not an experience set"),
+    R([*REP, "--out", "{dangling}"], "--out", "symbolic link to a missing '/nonexistent/xx'"),
+    R([*PLAN, "--out", "{dangling}"], "--out", "symbolic link to a missing '/nonexistent/xx'"),
+    R([*PDDL, "--out", "{dangling}"], "--out", "symbolic link to a missing '/nonexistent/xx'"),
+    R([*SWEEP, "--out", "{dangling}"], "--out", "symbolic link to a missing '/nonexistent/xx'"),
+    R(["course", "{dangling}"], "DIR", "symbolic link to a missing '/nonexistent/xx'"),
+    R([*REP, "--method", "paper", "--out", "{userdir}"], "--out", "summary.md, which discrete-actions did not write"),
+    R([*REP, "--method", "both", "--out", "{userdir}"], "--out", "file named paper where a folder must go"),
+    R([*PLAN, "--out", "{userdir}"], "--out", "plan.json, which discrete-actions did not write"),
+    R([*PDDL, "--out", "{userdir}"], "--out", "plan.txt, which discrete-actions did not write"),
     R([*SWEEP, "--band", "x", "--out", "s"], "--band", "'x'", "radii >= 0 or 'none'"),
     R([*SWEEP, "--band", "50", "--out", "s"], "--band 50", "at most L - 1 = 49"),
     R([*SWEEP, "--engine", "gpu", "--out", "s"], "--engine", "'gpu'", "'numba', 'tslearn', 'features'"),
@@ -277,7 +290,8 @@ ROWS = [
 def _fill(argv: list[str], tmp: Path) -> list[str]:
     names = {"tmp": tmp, "tiny": tmp / "tiny.npz", "file": tmp / "notes.txt", "dir": tmp / "folder",
              "badrow": tmp / "bad.csv", "planset": tmp / "planned", "repset": tmp / "reproduced",
-             "sweepdir": tmp / "swept"}  # fmt: skip
+             "sweepdir": tmp / "swept", "dangling": tmp / "dangling", "thesis": tmp / "thesis.npz",
+             "userdir": tmp / "userdir"}  # fmt: skip
     return [a.format(**{k: str(v) for k, v in names.items()}) for a in argv]
 
 
@@ -311,6 +325,12 @@ def test_a_bad_value_is_one_line_naming_the_flag_the_value_and_the_range(argv, f
     files.write_set(tmp_path / "reproduced", {"actions.json": b"{}"}, info={"command": "reproduce"})
     (tmp_path / "swept").mkdir()
     (tmp_path / "swept" / "sweep.json").write_text('{"schema": "discrete-actions/sweep/1", "settings": {}}')
+    os.symlink("/nonexistent/xx", tmp_path / "dangling")
+    (tmp_path / "thesis.npz").write_text("thesis\n")
+    (tmp_path / "userdir").mkdir()
+    for name in ("summary.md", "plan.json", "plan.txt"):  # the user's files with a set file's name
+        (tmp_path / "userdir" / name).write_text("mine\n")
+    (tmp_path / "userdir" / "paper").write_text("mine\n")  # a file where reproduce --method both needs a folder
     before = _tree(tmp_path)
     code = _run(_fill(argv, tmp_path))
     out = capsys.readouterr()
