@@ -55,6 +55,10 @@ KEYS = KEYS_V1 + TRUTH_KEYS
 PARAM_RANGE = (-100.0, 200.0)  # mm/s, paper 3.1
 DURATION_RANGE = (10.0, 20.0)  # s, paper 2.1
 MAX_RECORD_DURATION = 3600.0  # s: ``record`` serves short practice runs and long tests alike
+# Physical bounds ``load`` checks (data/README.md): generous for any robot and pen the package
+# simulates, and far inside float32 (sonar, pose are saved as float32), so that a file ``save``
+# writes is always one ``load`` reads. A channel: |value| (deg, mm/s, deg/s: heading unwrapped).
+BOUNDS = {"samples": 1e6, "sonar": 1e3, "xy": 1e3, "theta": 1e5}  # m for sonar and x, y; rad for theta
 
 
 @dataclass(frozen=True, eq=False)  # identity equality: field-wise == on arrays has no truth value
@@ -702,10 +706,14 @@ def load(path: str | os.PathLike) -> ExperienceSet:
     return _from_arrays(d, schema, where)
 
 
+def _no_constant(name: str) -> float:
+    raise ValueError(f"{name} is not a JSON number")
+
+
 def _from_arrays(d: dict[str, np.ndarray], schema: str, where: str) -> ExperienceSet:
     """The set of the arrays read (dtype kinds and dimensions already checked)."""
     try:
-        meta = json.loads(str(d["meta"]))
+        meta = json.loads(str(d["meta"]), parse_constant=_no_constant)  # NaN, Infinity: not JSON (save refuses them)
     except ValueError as e:
         raise DiscreteActionsError(f"{where} has a meta entry that is not JSON ({str(e)[:80]})") from None
     except RecursionError:
@@ -779,6 +787,10 @@ def _validate(es: ExperienceSet, where: str) -> None:
             raise DiscreteActionsError(f"{where}: {name} must have {total} rows, got shape {arr.shape}")
         if not np.all(np.isfinite(arr)):
             raise DiscreteActionsError(f"{where}: {name} holds NaN or infinity")
+    _check_bounds(where, "samples", es.samples, -BOUNDS["samples"], BOUNDS["samples"], "")
+    _check_bounds(where, "sonar", es.sonar, 0.0, BOUNDS["sonar"], " m")
+    _check_bounds(where, "pose x, y", es.pose[:, :2], -BOUNDS["xy"], BOUNDS["xy"], " m")
+    _check_bounds(where, "pose theta", es.pose[:, 2:], -BOUNDS["theta"], BOUNDS["theta"], " rad")
     if not isinstance(es.channels, (tuple, list)) or tuple(es.channels) != CHANNELS:
         raise DiscreteActionsError(f"{where}: channels must be {CHANNELS}, got {es.channels!r}")
     if not _is_number(es.dt) or not math.isclose(es.dt, DT):
@@ -799,6 +811,13 @@ def _validate(es: ExperienceSet, where: str) -> None:
         )
     _validate_meta(es, where, n)
     _validate_truth(es, where, n, total)
+
+
+def _check_bounds(where: str, name: str, arr: np.ndarray, lo: float, hi: float, unit: str) -> None:
+    """Refuse values outside the physical bounds ``BOUNDS`` (a negative range, a theta of 1e6)."""
+    if arr.size and (float(arr.min()) < lo or float(arr.max()) > hi):
+        worst = float(arr.min()) if float(arr.min()) < lo else float(arr.max())
+        raise DiscreteActionsError(f"{where}: {name} must be in [{lo:g}, {hi:g}]{unit}, got {worst!r}")
 
 
 def _desc(a: object) -> str:
@@ -888,6 +907,9 @@ def _validate_truth(es: ExperienceSet, where: str, n: int, total: int) -> None:
         not _real(es.start_pose) or es.start_pose.shape != (n, 3) or not np.all(np.isfinite(es.start_pose))
     ):
         raise DiscreteActionsError(f"{where}: start_pose must be ({n}, 3) finite poses, got {_desc(es.start_pose)}")
+    if es.start_pose is not None:
+        _check_bounds(where, "start_pose x, y", es.start_pose[:, :2], -BOUNDS["xy"], BOUNDS["xy"], " m")
+        _check_bounds(where, "start_pose theta", es.start_pose[:, 2:], -BOUNDS["theta"], BOUNDS["theta"], " rad")
     width = es.sonar.shape[1]
     if es.start_sonar is not None and (
         not _real(es.start_sonar) or es.start_sonar.shape != (n, width) or not np.all(np.isfinite(es.start_sonar))
@@ -895,6 +917,8 @@ def _validate_truth(es: ExperienceSet, where: str, n: int, total: int) -> None:
         raise DiscreteActionsError(
             f"{where}: start_sonar must be ({n}, {width}) finite ranges, got {_desc(es.start_sonar)}"
         )
+    if es.start_sonar is not None:
+        _check_bounds(where, "start_sonar", es.start_sonar, 0.0, BOUNDS["sonar"], " m")
     if es.pen_seed is not None:
         seeds = es.pen_seed
         if (

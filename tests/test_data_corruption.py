@@ -194,3 +194,52 @@ def test_truncations_at_the_zip_boundaries(tmp_path, n):
     (tmp_path / "cut.npz").write_bytes(BASE[:n])
     with pytest.raises(DiscreteActionsError, match="cut.npz"):
         ex.load(tmp_path / "cut.npz")
+
+
+def _resaved(tmp_path, key: str, change) -> str:
+    """tiny's file with one array changed (written by numpy, not ``save``, which would refuse it)."""
+    with np.load(io.BytesIO(BASE), allow_pickle=False) as z:
+        arrays = {k: z[k] for k in z.files}
+    arrays[key] = change(arrays[key].copy())
+    path = tmp_path / f"{key}.npz"
+    np.savez(path, **arrays)
+    return str(path)
+
+
+def _set(a, idx, v):
+    a[idx] = v
+    return a
+
+
+@pytest.mark.parametrize(
+    ("key", "change", "message"),
+    [
+        ("sonar", lambda a: _set(a.astype(np.float64), (0, 0), 1e39), "sonar must be in [0, 1000] m, got 1e+39"),
+        ("sonar", lambda a: _set(a, (0, 0), -4.3), "sonar must be in [0, 1000] m"),
+        ("pose", lambda a: _set(a, (0, 2), 1e6), "pose theta must be in [-100000, 100000] rad"),
+        ("pose", lambda a: _set(a, (0, 0), -5e3), "pose x, y must be in [-1000, 1000] m"),
+        ("samples", lambda a: _set(a, (0, 1), 1e300), "samples must be in [-1e+06, 1e+06]"),
+        ("start_sonar", lambda a: _set(a, (0, 0), -1.0), "start_sonar must be in [0, 1000] m"),
+        ("start_pose", lambda a: _set(a, (0, 0), 1e30), "start_pose x, y must be in [-1000, 1000] m"),
+        (
+            "meta",
+            lambda a: np.array(str(a).replace('"interventions": []', '"interventions": [], "x": NaN')),
+            "not JSON (NaN is not a JSON number)",
+        ),
+    ],  # fmt: skip
+)
+def test_values_outside_the_physical_bounds_are_refused_at_load(tmp_path, key, change, message):
+    """Findings 11 and 12 (hostile reader): a sonar of 1e39 (inf once saved as float32), a negative
+    range, a theta of 1e6, samples of 1e300 or a NaN in meta loaded; now each is one line."""
+    with pytest.raises(DiscreteActionsError) as info:
+        ex.load(_resaved(tmp_path, key, change))
+    assert message in str(info.value) and "\n" not in str(info.value)
+
+
+def test_a_set_save_would_turn_into_infinity_cannot_be_made():
+    """Finding 11: ``save`` wrote sonar above float32's max as inf, which load then refused."""
+    t = tiny()
+    sonar = t.sonar.copy()
+    sonar[0, 0] = 1e39
+    with pytest.raises(DiscreteActionsError, match="sonar must be in"):
+        ex.ExperienceSet(**{**{f: getattr(t, f) for f in t.__dataclass_fields__}, "sonar": sonar})
