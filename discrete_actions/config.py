@@ -155,6 +155,10 @@ class Config:
 
     def __post_init__(self) -> None:
         check_fields(asdict(self))  # every range, with the field's own name
+        if self.k > self.M:  # as the command line says it (--k at most --M), not at Pipeline.run
+            raise DiscreteActionsError(
+                f"k must be at most M = {self.M} (k-means needs a sequence per cluster), got {self.k}"
+            )
         # numpy's numbers pass the checks; store Python's, which every writer (JSON) takes.
         for name in (*INT_LIMITS, "band", "stride"):
             if getattr(self, name) is not None:

@@ -10,6 +10,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .checks import MAX_SEED, check_int
 from .controllers import Wheels
 from .experiences import run_experience
 from .robot import Simulator
@@ -28,6 +29,7 @@ class Run:
 
 def wheels_run(r: float, l: float, seconds: float = 10.0, seed: int = 0) -> Run:  # noqa: E741
     """wheels(r, l) (mm/s) for ``seconds`` (10-20) from the start of pen ``seed``."""
+    check_int("seed", seed, 0, MAX_SEED)  # as simulate --seed: never a seed numpy would wrap or refuse later
     sim = Simulator(seed=seed)
     samples, sonar, pose = run_experience(sim, Wheels(r, l), seconds)
     return Run(sim, samples, sonar, pose)

@@ -37,7 +37,7 @@ import numpy as np
 from . import dtw, figures, plots, report, settings, simulation, style
 from . import lsequences as lseq
 from .actions import CORRECTIONS
-from .checks import DiscreteActionsError, check_float
+from .checks import MAX_SEED, DiscreteActionsError, check_float, check_int
 from .config import band_label
 from .experiences import ExperienceSet
 from .naming import name_command
@@ -55,13 +55,26 @@ WIDE = {"description_width": "initial"}
 # -- controls --------------------------------------------------------------------------------
 def slider(description: str, value: float, lo: float, hi: float, step: float = 1.0) -> widgets.FloatSlider:
     """A float slider with the package's defaults (no continuous update, readable label)."""
+    _check_slider(description, value, lo, hi, step)
     return widgets.FloatSlider(
         value=value, min=lo, max=hi, step=step, description=description,
         continuous_update=False, style=WIDE, layout=widgets.Layout(width="420px"),
     )  # fmt: skip
 
 
+def _check_slider(description: str, value: float, lo: float, hi: float, step: float) -> None:
+    """One line naming the slider, never ipywidgets' TraitError (value outside [lo, hi])."""
+    for name, v in (("value", value), ("lo", lo), ("hi", hi), ("step", step)):
+        check_float(f"{description!r} {name}", v)
+    if not lo <= value <= hi or step <= 0:
+        raise DiscreteActionsError(
+            f"slider {description!r}: value must be in [lo, hi] = [{lo:g}, {hi:g}] with step > 0, "
+            f"got value {value:g}, step {step:g}"
+        )
+
+
 def int_slider(description: str, value: int, lo: int, hi: int, step: int = 1) -> widgets.IntSlider:
+    _check_slider(description, value, lo, hi, step)
     return widgets.IntSlider(
         value=value, min=lo, max=hi, step=step, description=description,
         continuous_update=False, style=WIDE, layout=widgets.Layout(width="360px"),
@@ -69,6 +82,8 @@ def int_slider(description: str, value: int, lo: int, hi: int, step: int = 1) ->
 
 
 def choice_slider(description: str, value: object, options: Sequence) -> widgets.SelectionSlider:
+    if value not in list(options):
+        raise DiscreteActionsError(f"slider {description!r}: value must be one of {list(options)!r}, got {value!r}")
     return widgets.SelectionSlider(
         options=list(options), value=value, description=description,
         continuous_update=False, style=WIDE, layout=widgets.Layout(width="360px"),
@@ -228,10 +243,15 @@ def _recording_pictures(sink: list[bytes]) -> Iterator[None]:
             del pub.publish
 
 
+_PNG = b"\x89PNG\r\n\x1a\n"  # every PNG's first 8 bytes
+
+
 def stack_pictures(pictures: Sequence[bytes]) -> bytes:
     """One PNG: ``pictures`` (PNG bytes) one below the other on white, left-aligned."""
     from PIL import Image
 
+    if not pictures or not all(isinstance(p, (bytes, bytearray)) and bytes(p[:8]) == _PNG for p in pictures):
+        raise DiscreteActionsError(f"pictures must be one or more PNGs (bytes), got {len(pictures)} item(s)")
     if len(pictures) == 1:
         return pictures[0]
     images = [Image.open(io.BytesIO(p)).convert("RGB") for p in pictures]
@@ -367,6 +387,7 @@ class MethodPanel(Panel):
 def robot_panel(seed: int = 0) -> Panel:
     """Notebook 01. Pick r and l (mm/s, the paper's range widened to everything the motors
     accept) and see the 10 s trajectory and the sensor traces."""
+    check_int("seed", seed, 0, MAX_SEED)  # now, not when the panel first draws
     top = MAX_WHEEL_SPEED
     controls = {
         "r": slider("right wheel r (mm/s)", 150.0, -top, top, 10.0),

@@ -155,3 +155,30 @@ def test_a_sweeps_failed_write_is_the_machines_error_not_bad_input(tmp_path):
         sw._write(sw.Layout(tmp_path), full, tmp_path / "tasks" / "t.json", "{}")  # noqa: SLF001 -- the one writer
     assert isinstance(info.value, sw.BackendError)  # the CLI: exit 1, rerun to resume
     assert str(info.value).endswith("t.json': no space left on the device")
+
+
+@pytest.mark.parametrize(
+    ("call", "fragment"),
+    [
+        (lambda: __import__("discrete_actions.config").config.Config(M=3, k=50), "k must be at most M = 3, got 50"),
+        (lambda: _widgets().robot_panel(seed=-1), "seed must be in [0, 9223372036854775807], got -1"),
+        (lambda: _widgets().robot_panel(seed=1.5), "seed must be an integer"),
+        (lambda: __import__("discrete_actions.simulation").simulation.wheels_run(1, 1, seed=2**70), "seed must be in"),
+        (lambda: _widgets().slider("x", 5, 10, 1), "slider 'x': value must be in [lo, hi] = [10, 1]"),
+        (lambda: _widgets().choice_slider("x", 1, []), "slider 'x': value must be one of [], got 1"),
+        (lambda: _widgets().stack_pictures([]), "pictures must be one or more PNGs"),
+        (lambda: _widgets().stack_pictures([b"not a png"]), "pictures must be one or more PNGs"),
+    ],
+)
+def test_the_library_checks_at_entry_as_the_command_line_does(call, fragment):
+    """Finding 15 (hostile reader): these were accepted and failed later (Pipeline.run, drawing),
+    or raised ipywidgets' TraitError / PIL's errors."""
+    with pytest.raises(DiscreteActionsError) as info:
+        call()
+    assert fragment.replace(", got 50", "") in str(info.value) and "\n" not in str(info.value)
+
+
+def _widgets():
+    from discrete_actions import widgets
+
+    return widgets
