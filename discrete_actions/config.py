@@ -80,6 +80,11 @@ def check_fields(values: Mapping[str, object], names: Mapping[str, str] | None =
     for field, (lo, hi) in INT_LIMITS.items():
         if field in values:
             check_int(n(field), values[field], lo, hi)
+    if "k" in values and "M" in values and values["k"] > values["M"]:  # type: ignore[operator]  # ints: checked
+        # now, as the command line says it, not when k-means fails at Pipeline.run
+        raise DiscreteActionsError(
+            f"{n('k')} must be at most {n('M')} = {values['M']} (the L-sequences to cluster), got {values['k']}"
+        )
     L = values.get("L")
     top = MAX_L if L is None else int(L)  # type: ignore[call-overload]  # an int: checked above
     band = values.get("band")
