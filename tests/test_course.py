@@ -86,12 +86,14 @@ def test_the_student_edition_presumes_no_solutions_and_has_a_place_for_every_ans
 
 def test_course_never_overwrites_by_accident(tmp_path):
     course.copy_course(tmp_path)
-    (tmp_path / "00_overview.ipynb").write_text("my work")
-    with pytest.raises(DiscreteActionsError, match="--force"):
+    with pytest.raises(DiscreteActionsError, match="--force"):  # the package's own copy: --force replaces it
         course.copy_course(tmp_path)
-    assert (tmp_path / "00_overview.ipynb").read_text() == "my work"
     course.copy_course(tmp_path, force=True)
-    assert (tmp_path / "00_overview.ipynb").read_text() != "my work"
+    (tmp_path / "00_overview.ipynb").write_text("my work")
+    for force in (False, True):  # a student's edits: never replaced, --force or not (issue 16)
+        with pytest.raises(DiscreteActionsError, match="00_overview.ipynb, changed since discrete-actions wrote it"):
+            course.copy_course(tmp_path, force=force)
+    assert (tmp_path / "00_overview.ipynb").read_text() == "my work"
     (tmp_path / "file").write_text("x")
     with pytest.raises(DiscreteActionsError, match="not a folder"):
         course.copy_course(tmp_path / "file")
