@@ -729,7 +729,7 @@ def write_set(
                     if i == 0 and j == 0:
                         fault("set-replacing")
                 for name in (old or {}).get("files", {}):
-                    if name not in doc["files"]:
+                    if name not in names:
                         with contextlib.suppress(FileNotFoundError):
                             os.unlink(where / name)
                 os.replace(pending, where / manifest_name)
