@@ -9,15 +9,20 @@ The file contract (data/README.md, "The file contract"):
   cut) it stays behind, and ``clean_leftovers`` (which every ``atomic_write`` calls on its
   folder) deletes it once its writer is gone. Readers ignore such names (``is_leftover``).
 - ``write_set`` writes several files as one set: all of them are written to temporary names
-  first, then, under a lock, the old manifest is removed, the files are renamed into place and
-  a manifest naming the set and each file's sha256 is written last. A manifest may name
-  ``parts``: sets in subfolders (by their set id) that belong with it, so that a set of sets
-  (``reproduce --method both``) is complete only when every part is the one it names. ``is_complete`` and
-  ``read_set`` treat a folder whose files do not match its manifest as incomplete. Two writers
-  at once: the last complete set wins, never a mix; a run that fails before the renames
-  leaves the older set whole.
+  first, then, under a lock and with Ctrl-C and SIGTERM held back, the targets are checked
+  again (``check_set_targets``), the files are renamed into place and a manifest naming the set
+  and each file's sha256 is renamed into place last. A manifest may name ``parts``: sets in
+  subfolders (by their set id) that belong with it and are staged and renamed with it, so that
+  a set of sets (``reproduce --method both``) changes as one. ``is_complete`` and ``read_set``
+  treat a folder whose files do not match its manifest as incomplete. Two writers at once: the
+  last complete set wins, never a mix; a run that fails before the renames leaves the older set
+  whole and removes the folders it created.
+- ``check_set_targets`` refuses a folder where a set would lose a file the package did not
+  write, one the user changed (its sha256 no longer the manifest's), or write through a
+  symbolic link, and another command's set: the commands call it before the work.
 - ``check_out_dir`` and ``check_out_file`` check an output path (the parent a folder, the
-  folder writable, a file not a folder) before any computation, in one line naming the flag.
+  folder writable, a file not a folder, not a dangling link, not the package's own folders)
+  before any computation, in one line naming the flag.
 - ``exit_on_sigterm`` makes SIGTERM a clean exit (143) that runs every cleanup, as Ctrl-C does.
 - ``fault`` is a test hook: ``DISCRETE_ACTIONS_FAULT=STAGE:ACTION`` pauses, raises or kills the
   process at a named stage, or has it signal itself half a second later (inside the compiled
