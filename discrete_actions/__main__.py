@@ -30,4 +30,22 @@ except SystemExit as e:
         print("terminated", file=sys.stderr)
     raise
 
-sys.exit(main())
+
+def _quiet() -> None:
+    """The command is over (its files whole, its line printed): a signal now, during the
+    interpreter's shutdown, would only print "Exception ignored" noise or kill the process by
+    the signal. Ignore it."""
+    for s in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(s, signal.SIG_IGN)
+
+
+try:
+    code = main()
+except KeyboardInterrupt:  # a second Ctrl-C while the first one's line was printed
+    _quiet()
+    sys.exit(130)
+except SystemExit:
+    _quiet()
+    raise
+_quiet()
+sys.exit(code)

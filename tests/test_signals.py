@@ -175,3 +175,19 @@ def test_a_malformed_fault_spec_is_a_clear_error(spec):
                          capture_output=True, text=True)  # fmt: skip
     assert run.returncode == 2 and run.stderr.count("\n") == 1, run.stderr
     assert files.FAULT_ENV in run.stderr and repr(spec) in run.stderr
+
+
+def test_a_second_ctrl_c_right_after_the_first_still_exits_130(tmp_path, planted):
+    """Finding 16 (optional there): a second Ctrl-C while the first was being handled killed the
+    process by the signal (-2) after it printed ``interrupted``; the set stays whole either way."""
+    out = tmp_path / "out"
+    before = old_set(out)
+    p = start([*[a.format(planted=planted) for a in QUICK], "--out", str(out)], "set-staged:pause")
+    wait_for(p, "fault: paused at set-staged")
+    p.send_signal(signal.SIGINT)
+    __import__("time").sleep(0.01)
+    p.send_signal(signal.SIGINT)
+    err = p.stderr.read()
+    assert p.wait(timeout=120) == 130, err
+    assert "Traceback" not in err and "interrupted" in err, err
+    assert files.read_set(out) == before and no_temporary_files(out)
