@@ -48,4 +48,16 @@ except SystemExit:
     _quiet()
     raise
 _quiet()
+if code == 130:
+    # CPython remembers a KeyboardInterrupt that passed through C code (an import in an
+    # extension) even once it was handled, and at exit kills the process by SIGINT (-2) instead
+    # of exiting 130. The command has cleaned up (its files whole, its line printed): run the
+    # exit handlers, flush, and leave with the exit code the contract gives.
+    import atexit
+    import os
+
+    atexit._run_exitfuncs()  # noqa: SLF001 -- what sys.exit would run; no public equivalent
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(code)
 sys.exit(code)
