@@ -39,25 +39,29 @@ def _quiet() -> None:
         signal.signal(s, signal.SIG_IGN)
 
 
+def _leave(code: int) -> None:
+    """Exit with ``code``, signals ignored (``_quiet``). CPython remembers a KeyboardInterrupt
+    that passed through C code (an import in an extension) even once it was handled, and at
+    exit kills the process by SIGINT (-2) instead of exiting 130: after an interrupt the command
+    has cleaned up (its files whole, its line printed), so run the exit handlers, flush, and
+    leave with the exit code the contract gives."""
+    _quiet()
+    if code == 130:
+        import atexit
+        import os
+
+        atexit._run_exitfuncs()  # noqa: SLF001 -- what sys.exit would run; no public equivalent
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(code)
+    sys.exit(code)
+
+
 try:
     code = main()
 except KeyboardInterrupt:  # a second Ctrl-C while the first one's line was printed
-    _quiet()
-    sys.exit(130)
+    _leave(130)
 except SystemExit:
     _quiet()
     raise
-_quiet()
-if code == 130:
-    # CPython remembers a KeyboardInterrupt that passed through C code (an import in an
-    # extension) even once it was handled, and at exit kills the process by SIGINT (-2) instead
-    # of exiting 130. The command has cleaned up (its files whole, its line printed): run the
-    # exit handlers, flush, and leave with the exit code the contract gives.
-    import atexit
-    import os
-
-    atexit._run_exitfuncs()  # noqa: SLF001 -- what sys.exit would run; no public equivalent
-    sys.stdout.flush()
-    sys.stderr.flush()
-    os._exit(code)
-sys.exit(code)
+_leave(code)
