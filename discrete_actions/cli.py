@@ -162,41 +162,50 @@ _EXIT = (
     "70 internal error (a bug: please report it); 130 Ctrl-C; 143 SIGTERM."
 )
 _RENAMES = "A Ctrl-C or SIGTERM during the renames is held back until the manifest is written: the new set is whole. "
+_OWN = (
+    "Before any work every target is checked: a file the manifest does not list (yours), one you changed "
+    "since (its sha256 no longer the manifest's), a symbolic link among the targets, or another command's "
+    "set is refused (exit 2) and left as it was; only the package's own unchanged files are replaced. "
+    "A failure or a signal before the renames leaves the older complete set whole and removes a DIR the "
+    "command created. "
+)
 CONTRACT = {
     "simulate": (
         "files: writes the --out .npz atomically (files.atomic_write): it appears whole when the command "
-        "succeeds; a failure or a signal leaves the old file (or none) as it was. " + _SIGNALS
+        "succeeds; a failure or a signal leaves the old file (or none) as it was. An existing --out is "
+        "replaced only if it is an experience set (its schema), and the shipped data/experiences.npz only "
+        "with --force. " + _SIGNALS
     ),
     "reproduce": (
         "files: writes DIR/actions.json, figure1.png, figure2.png, summary.md as one set (files.write_set): "
         "every file is written to a temporary name first, then renamed into place, with DIR/MANIFEST.json "
         "(each file's sha256) written last. With --method both: one such set in DIR/paper/ and in "
-        "DIR/all-centroids/, and DIR/summary.md with a MANIFEST.json naming both. A set is whole when its "
-        "manifest matches (files.is_complete); an older complete set survives a failure or a signal, and "
-        "only files a manifest names are replaced. " + _RENAMES + _SIGNALS
+        "DIR/all-centroids/, and DIR/summary.md with a MANIFEST.json naming both, staged together and "
+        "renamed together, so the older complete set or the new one is whole, never a mix. A set is whole "
+        "when its manifest matches (files.is_complete). " + _OWN + _RENAMES + _SIGNALS
     ),
     "summary": "files: reads --data, writes nothing.",
     "plan": (
         "files: writes DIR/plan.json, models.json, plan.png as one set with DIR/MANIFEST.json last "
-        "(files.write_set): whole or not at all; an older complete set survives a failure or a signal. "
-        + _RENAMES
-        + _SIGNALS
+        "(files.write_set): whole or not at all. " + _OWN + _RENAMES + _SIGNALS
     ),
     "course": (
         "files: writes the notebooks (and, for the teacher's edition, TEACHERS_GUIDE.md) into DIR as one set "
-        "with DIR/.discrete-actions-course.json last; every target is checked before anything is written; "
-        "--force replaces only files that manifest lists, never yours. " + _RENAMES + _SIGNALS
+        "with DIR/.discrete-actions-course.json last; every target is checked before anything is written: "
+        "without --force any file already there is refused; a file that manifest does not list, one you "
+        "changed since (its sha256), or a symbolic link is refused with --force too, never replaced. "
+        "A failure or a signal before the renames leaves the older copy whole and removes a DIR the "
+        "command created. " + _RENAMES + _SIGNALS
     ),
     "practice": (
         "files: writes the --out .npz (a schema-2 experience set with each run's action and outcome) "
         "atomically (files.atomic_write): whole when the command succeeds; a failure or a signal leaves the "
-        "old file (or none) as it was. " + _SIGNALS
+        "old file (or none) as it was. An existing --out is replaced only if it is an experience set and not "
+        "the shipped one. " + _SIGNALS
     ),
     "pddl": (
         "files: writes DIR/domain.pddl, problem.pddl, plan.txt, pddl.json as one set with DIR/MANIFEST.json "
-        "last (files.write_set): whole or not at all; an older complete set survives a failure or a signal. "
-        + _RENAMES
-        + _SIGNALS
+        "last (files.write_set): whole or not at all. " + _OWN + _RENAMES + _SIGNALS
     ),
     "doctor": (
         "files: writes nothing, except with --lab-settings JupyterLab's overrides.json in this environment "
@@ -234,6 +243,7 @@ def build_parser() -> argparse.ArgumentParser:
                           f"[{-MAX_WHEEL_SPEED:g}, {MAX_WHEEL_SPEED:g}]; a negative LOW needs the = form, "
                           "--param-range=-50,300)")  # fmt: skip
     sim.add_argument("--out", required=True, help="output .npz file (written atomically)")
+    sim.add_argument("--force", action="store_true", help="replace the shipped experience set (data/experiences.npz)")
 
     rep = command("reproduce", "learn the discrete actions and write the paper's figures")
     _data_argument(rep)
@@ -327,8 +337,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     from .files import exit_on_sigterm
 
     exit_on_sigterm()  # SIGTERM cleans up like Ctrl-C: exit 143, no partial file (data/README.md)
-    args = build_parser().parse_args(argv)
-    return run_command(lambda: _dispatch(args))
+    # The parser imports the simulator (pymunk): a Ctrl-C there is one line too, never a traceback.
+    return run_command(lambda: _dispatch(build_parser().parse_args(argv)))
 
 
 def _dispatch(args: argparse.Namespace) -> int:
@@ -397,7 +407,7 @@ def _first_line(e: BaseException) -> str:
 
 def _simulate(args: argparse.Namespace) -> int:
     from .checks import MAX_SEED
-    from .experiences import DURATION_RANGE, MAX_RUNS, check_out_path, check_plan, collect, save
+    from .experiences import DURATION_RANGE, MAX_RUNS, check_out_path, check_plan, check_replace, collect, save
     from .report import describe
 
     names = {
@@ -411,6 +421,7 @@ def _simulate(args: argparse.Namespace) -> int:
     param_range = _param_range(args.param_range)
     check_plan(seed, wheels, null, open_space, param_range, DURATION_RANGE, names)  # the ranges, with the flags
     out = check_out_path(args.out, "--out")  # before the simulation, not after it
+    check_replace(out, "--out", args.force)  # never a file that is not an experience set, nor the shipped one
     t0 = time.perf_counter()
     es = collect(seed=seed, n_wheels=wheels, n_null=null, n_open_space=open_space, param_range=param_range)
     save(es, out)
@@ -436,7 +447,7 @@ def _plan(args: argparse.Namespace) -> int:
     from . import planning
     from .checks import MAX_SEED
     from .config import Config
-    from .files import check_out_dir, check_own_set
+    from .files import check_out_dir, check_set_targets
     from .pipeline import Pipeline
 
     trials = parse_int("--trials", args.trials, 1, MAX_TRIALS)
@@ -445,7 +456,8 @@ def _plan(args: argparse.Namespace) -> int:
     if args.time_limit is not None:
         limit = parse_float("--time-limit", args.time_limit, 1.0, 3600.0)
     out = check_out_dir(args.out, "--out")  # before the trials, not after them
-    check_own_set(out, "plan")  # reproduce's results are never replaced by plan's
+    # Never a file of the user's, a changed one, a link, or another command's set (issue 16).
+    check_set_targets(out, planning.SET_FILES, command="plan")
     if (out / "sweep.json").exists():
         raise DiscreteActionsError(f"--out {args.out!r} holds a sweep (sweep.json); choose another folder")
     t0 = time.perf_counter()
@@ -479,7 +491,7 @@ def _learned(args: argparse.Namespace):
 def _practice(args: argparse.Namespace) -> int:
     from . import practice
     from .checks import MAX_SEED
-    from .experiences import check_out_path
+    from .experiences import check_out_path, check_replace
 
     runs = parse_int("--runs", args.runs, 1, MAX_PRACTICE_RUNS)
     duration = (
@@ -490,6 +502,7 @@ def _practice(args: argparse.Namespace) -> int:
     layouts = practice.LAYOUTS if args.layouts is None else parse_int("--layouts", args.layouts, 2, 1000)
     seed = parse_int("--seed", args.seed, 0, MAX_SEED)
     out = check_out_path(args.out, "--out")  # before the work, not after it
+    check_replace(out, "--out")  # never a file that is not an experience set, nor the shipped one
     t0 = time.perf_counter()
     pipe, cfg, models = _learned(args)
     result = pipe.run(cfg)
@@ -506,13 +519,14 @@ def _pddl(args: argparse.Namespace) -> int:
     from . import planning, practice, symbols
     from . import preconditions as pc
     from .checks import MAX_SEED
-    from .files import check_out_dir, check_own_set, write_set
+    from .files import check_out_dir, check_set_targets, write_set
     from .robot import Simulator
 
     seed = parse_int("--task-seed", args.task_seed, 0, MAX_SEED)
     cell = None if args.cell is None else parse_float("--cell", args.cell, 0.01, 2.5)
     out = check_out_dir(args.out, "--out")
-    check_own_set(out, "pddl")  # another command's results are never replaced by pddl's
+    # another command's results, a user's file or a link are never replaced by pddl's
+    check_set_targets(out, ("domain.pddl", "problem.pddl", "plan.txt", "pddl.json"), command="pddl")
     if (out / "sweep.json").exists():
         raise DiscreteActionsError(f"--out {args.out!r} holds a sweep (sweep.json); choose another folder")
     p = practice.load_practice(args.preconditions, "--preconditions")
@@ -610,7 +624,8 @@ def _agg() -> None:
 
 
 def _reproduce(args: argparse.Namespace) -> int:
-    from .files import check_out_dir, check_own_set
+    from .config import METHODS
+    from .files import check_out_dir, check_set_targets
     from .pipeline import Pipeline
 
     methods = _methods(args)  # a flag conflict is an error before any work
@@ -618,7 +633,16 @@ def _reproduce(args: argparse.Namespace) -> int:
     out = check_out_dir(args.out, "--out")  # before the work, not after it
     if (out / "sweep.json").exists():  # a sweep's folder: its files are never mixed with a result set
         raise DiscreteActionsError(f"--out {args.out!r} holds a sweep (sweep.json); choose another folder")
-    check_own_set(out, "reproduce")  # plan's results are never replaced by reproduce's
+    # Before the work: never a file of the user's, a changed one, a link among the targets, or
+    # another command's set (files.check_set_targets; write_set checks again under the lock).
+    from .report import SET_FILES as set_files
+
+    if len(methods) == 1:
+        check_set_targets(out, set_files, command="reproduce")
+    else:
+        check_set_targets(out, ("summary.md",), command="reproduce", folders=METHODS)
+        for m in METHODS:
+            check_set_targets(out / m, set_files)
     t0 = time.perf_counter()
     es = _data(args.data)
     pipe = Pipeline(es)

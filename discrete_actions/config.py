@@ -80,6 +80,11 @@ def check_fields(values: Mapping[str, object], names: Mapping[str, str] | None =
     for field, (lo, hi) in INT_LIMITS.items():
         if field in values:
             check_int(n(field), values[field], lo, hi)
+    if "k" in values and "M" in values and values["k"] > values["M"]:  # type: ignore[operator]  # ints: checked
+        # now, as the command line says it, not when k-means fails at Pipeline.run
+        raise DiscreteActionsError(
+            f"{n('k')} must be at most {n('M')} = {values['M']} (the L-sequences to cluster), got {values['k']}"
+        )
     L = values.get("L")
     top = MAX_L if L is None else int(L)  # type: ignore[call-overload]  # an int: checked above
     band = values.get("band")
@@ -155,6 +160,10 @@ class Config:
 
     def __post_init__(self) -> None:
         check_fields(asdict(self))  # every range, with the field's own name
+        if self.k > self.M:  # as the command line says it (--k at most --M), not at Pipeline.run
+            raise DiscreteActionsError(
+                f"k must be at most M = {self.M} (k-means needs a sequence per cluster), got {self.k}"
+            )
         # numpy's numbers pass the checks; store Python's, which every writer (JSON) takes.
         for name in (*INT_LIMITS, "band", "stride"):
             if getattr(self, name) is not None:

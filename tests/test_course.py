@@ -107,12 +107,14 @@ def test_the_student_edition_drops_only_the_outputs_that_answer_a_prediction(tmp
 
 def test_course_never_overwrites_by_accident(tmp_path):
     course.copy_course(tmp_path)
-    (tmp_path / "00_overview.ipynb").write_text("my work")
-    with pytest.raises(DiscreteActionsError, match="--force"):
+    with pytest.raises(DiscreteActionsError, match="--force"):  # the package's own copy: --force replaces it
         course.copy_course(tmp_path)
-    assert (tmp_path / "00_overview.ipynb").read_text() == "my work"
     course.copy_course(tmp_path, force=True)
-    assert (tmp_path / "00_overview.ipynb").read_text() != "my work"
+    (tmp_path / "00_overview.ipynb").write_text("my work")
+    for force in (False, True):  # a student's edits: never replaced, --force or not (issue 16)
+        with pytest.raises(DiscreteActionsError, match="00_overview.ipynb, changed since discrete-actions wrote it"):
+            course.copy_course(tmp_path, force=force)
+    assert (tmp_path / "00_overview.ipynb").read_text() == "my work"
     (tmp_path / "file").write_text("x")
     with pytest.raises(DiscreteActionsError, match="not a folder"):
         course.copy_course(tmp_path / "file")

@@ -128,3 +128,66 @@ def test_a_signal_wrapped_by_numba_is_still_a_clean_exit(capsys, wrapped, code):
 
     assert cli.run_command(clustering) == code
     assert capsys.readouterr().err == ("interrupted\n" if code == 130 else "terminated\n")
+
+
+def old_both(folder: Path) -> dict:
+    """An older complete ``reproduce --method both`` set: a part per method and the top summary."""
+    parts = {m: (OLD, {"command": "reproduce", "method": m}) for m in ("paper", "all-centroids")}
+    files.write_set(folder, {"summary.md": b"old both\n"}, info={"command": "reproduce", "method": "both"}, parts=parts)
+    return files.read_set(folder)
+
+
+@pytest.mark.parametrize(("stage", "survives"), [("part-staged", True), ("set-replacing", False)])
+def test_method_both_is_one_set_a_signal_never_leaves_a_mix(tmp_path, planted, stage, survives):
+    """Finding 4 (hostile reader): a signal while ``--method both`` writes its two parts left the
+    paper part new and the rest old. Both parts are staged before any rename, and a signal during
+    the renames is held until the top manifest: the older set survives whole, or the new one is."""
+    out = tmp_path / "dd"
+    before = old_both(out)
+    argv = [a.format(planted=planted) for a in QUICK]
+    argv[argv.index("paper")] = "both"
+    p = start([*argv, "--out", str(out)], f"{stage}:pause")
+    wait_for(p, f"fault: paused at {stage}")
+    p.send_signal(signal.SIGINT)
+    finish(p, 130)
+    after = files.read_set(out)  # complete either way
+    assert (after == before) is survives and no_temporary_files(out)
+    for m in ("paper", "all-centroids"):
+        assert files.is_complete(out / m)
+        assert ((out / m / "actions.json").read_bytes() == OLD["actions.json"]) is survives
+
+
+@pytest.mark.parametrize(("sig", "code"), SIGNALS)
+def test_a_signal_while_the_command_line_starts_is_one_line(sig, code):
+    """Finding 9: a Ctrl-C in the first fraction of a second (the imports, the parser) printed a
+    KeyboardInterrupt traceback. The fault hook pauses before the CLI's imports."""
+    p = start(["summary", "--data", DATA], "startup:pause")
+    wait_for(p, "fault: paused at startup")
+    p.send_signal(sig)
+    finish(p, code)
+
+
+@pytest.mark.parametrize("spec", ["garbage", "write:explode", ":pause"])
+def test_a_malformed_fault_spec_is_a_clear_error(spec):
+    """Finding 16: ``DISCRETE_ACTIONS_FAULT=garbage`` was silently ignored."""
+    env = os.environ | {files.FAULT_ENV: spec, "PYTHONPATH": str(ROOT)}
+    run = subprocess.run([sys.executable, "-m", "discrete_actions", "summary", "--data", DATA], env=env,
+                         capture_output=True, text=True)  # fmt: skip
+    assert run.returncode == 2 and run.stderr.count("\n") == 1, run.stderr
+    assert files.FAULT_ENV in run.stderr and repr(spec) in run.stderr
+
+
+def test_a_second_ctrl_c_right_after_the_first_still_exits_130(tmp_path, planted):
+    """Finding 16 (optional there): a second Ctrl-C while the first was being handled killed the
+    process by the signal (-2) after it printed ``interrupted``; the set stays whole either way."""
+    out = tmp_path / "out"
+    before = old_set(out)
+    p = start([*[a.format(planted=planted) for a in QUICK], "--out", str(out)], "set-staged:pause")
+    wait_for(p, "fault: paused at set-staged")
+    p.send_signal(signal.SIGINT)
+    __import__("time").sleep(0.01)
+    p.send_signal(signal.SIGINT)
+    err = p.stderr.read()
+    assert p.wait(timeout=120) == 130, err
+    assert "Traceback" not in err and "interrupted" in err, err
+    assert files.read_set(out) == before and no_temporary_files(out)
