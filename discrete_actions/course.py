@@ -21,7 +21,15 @@ from pathlib import Path
 import nbformat
 
 from .checks import DiscreteActionsError
-from .files import check_out_dir, check_set_targets, package_dir, read_manifest, write_set
+from .files import (
+    COURSE_MANIFEST,
+    check_out_dir,
+    check_own_set,
+    check_set_targets,
+    package_dir,
+    read_manifest,
+    write_set,
+)
 
 SOLUTION_TAG = "solution"
 # A cell whose saved output would answer a predict-then-run exercise (the run the student makes
@@ -128,7 +136,7 @@ def student_edition(nb: nbformat.NotebookNode) -> nbformat.NotebookNode:
     return nb
 
 
-MANIFEST = ".discrete-actions-course.json"  # the files the package wrote in DIR (files.write_set)
+MANIFEST = COURSE_MANIFEST  # the files the package wrote in DIR (files.write_set)
 GUIDE = "TEACHERS_GUIDE.md"
 
 
@@ -168,6 +176,7 @@ def copy_course(dest: str | os.PathLike, student: bool = False, force: bool = Fa
         raise DiscreteActionsError(f"{where} holds a folder named {_names(folders)} where a file must go; move it away")
     # Never a student's file, an edited copy (its sha256 no longer the manifest's) or a link,
     # --force or not (files.check_set_targets); then, without --force, nothing of ours either.
+    check_own_set(dest, "course", "DIR", MANIFEST)  # not beside reproduce's or plan's results
     check_set_targets(dest, list(contents), MANIFEST, flag="DIR")
     ours = set((read_manifest(dest, MANIFEST) or {}).get("files", {}))
     present = [n for n in contents if os.path.lexists(dest / n)]

@@ -454,6 +454,9 @@ def read_manifest(folder: str | os.PathLike, manifest_name: str = "MANIFEST.json
     return doc
 
 
+COURSE_MANIFEST = ".discrete-actions-course.json"  # course.MANIFEST (course imports files, not back)
+
+
 def check_own_set(
     folder: str | os.PathLike, command: str, flag: str = "--out", manifest_name: str = "MANIFEST.json"
 ) -> None:
@@ -467,6 +470,13 @@ def check_own_set(
             f"{flag} {_short(os.fspath(folder))!r} holds the results of {other!r} ({manifest_name}); "
             f"{command} would replace them: choose another folder"
         )
+    # A course copy and a result set keep their own manifests: neither joins the other's folder.
+    for name, owner in ((COURSE_MANIFEST, "course"), ("MANIFEST.json", "a result set")):
+        if name != manifest_name and os.path.lexists(Path(folder) / name):
+            raise DiscreteActionsError(
+                f"{flag} {_short(os.fspath(folder))!r} holds {owner} ({name}); {command}'s files would mix "
+                "with it: choose another folder"
+            )
 
 
 def is_plain(name: str, manifest_name: str = "MANIFEST.json") -> bool:

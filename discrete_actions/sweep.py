@@ -631,9 +631,11 @@ def prepare(out: str | os.PathLike, sweep: Sweep, force: bool = False, write: bo
         raise DiscreteActionsError(
             f"--out {str(lay.root)!r} holds the results of another command (MANIFEST.json); choose another DIR"
         )
-    elif lay.root.exists() and any(lay.root.iterdir()) and not force:
+    elif lay.root.exists() and any(lay.root.iterdir()):
+        # --force deletes a sweep's files, never a user's: without sweep.json nothing says they are ours
         raise DiscreteActionsError(
-            f"--out {str(lay.root)!r} is not empty and holds no sweep.json; choose another DIR or use --force"
+            f"--out {str(lay.root)!r} is not empty and holds no sweep.json (its files are not a sweep's, "
+            "not even with --force); choose an empty or new DIR"
         )
     if write:
         _make_dirs(lay)
@@ -1259,7 +1261,12 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     a("--backend", default=None, help="loky (default) or dask")
     a("--scheduler", default=None, help="ADDRESS of a running Dask scheduler, e.g. tcp://host:8786")
     a("--workers", default=None, help="worker processes (loky: default all cores; dask: a LocalCluster of N)")
-    a("--force", action="store_true", help="delete a different sweep found in DIR and start afresh")
+    a(
+        "--force",
+        action="store_true",
+        help="delete a different sweep found in DIR (its sweep.json says so) and start "
+        "afresh; never files that are not a sweep's",
+    )
     a("--no-progress", action="store_true", help="no progress bar")
     return p
 

@@ -232,10 +232,43 @@ def test_build_refuses_to_replace_a_folder_that_is_not_a_book(tmp_path):
     other = tmp_path / "mine"
     other.mkdir()
     (other / "notes.txt").write_text("keep me")
-    with pytest.raises(book_tool.DiscreteActionsError, match="is not a book"):
+    with pytest.raises(book_tool.DiscreteActionsError, match="did not write"):
         book_tool.build(other, pdf=False)
     assert (other / "notes.txt").read_text() == "keep me"
+    # an index.html alone does not make a folder a book (a web site of the user's)
+    (other / "index.html").write_text("<html>mine</html>")
+    with pytest.raises(book_tool.DiscreteActionsError, match="did not write"):
+        book_tool.build(other, pdf=False)
+    assert sorted(p.name for p in other.iterdir()) == ["index.html", "notes.txt"]
     shutil.rmtree(other)
+
+
+def test_a_book_is_replaced_only_while_it_holds_nothing_of_the_users(tmp_path):
+    out = tmp_path / "book"
+    book_tool.build(out, pdf=False)
+    book_tool.build(out, pdf=False)  # its own book: replaced whole
+    (out / "notebooks" / "my-notes.txt").write_text("keep me")
+    with pytest.raises(book_tool.DiscreteActionsError, match="did not write.*my-notes.txt"):
+        book_tool.build(out, pdf=False)
+    assert (out / "notebooks" / "my-notes.txt").read_text() == "keep me"
+
+
+@pytest.mark.parametrize("value", ["", ".", "{cwd}", "{link}", "{dangling}", "{file}/book"])
+def test_a_bad_out_is_refused_before_building(tmp_path, monkeypatch, capsys, value):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "notes.txt").write_text("keep me")
+    (tmp_path / "real").mkdir()
+    (tmp_path / "link").symlink_to(tmp_path / "real")
+    (tmp_path / "dangling").symlink_to(tmp_path / "missing")
+    before = sorted(p.name for p in tmp_path.iterdir())
+    arg = value.format(
+        cwd=tmp_path, link=tmp_path / "link", dangling=tmp_path / "dangling", file=tmp_path / "notes.txt"
+    )
+    assert book_tool.main(["--out", arg, "--no-pdf"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("error: --out") and err.count("\n") == 1
+    assert sorted(p.name for p in tmp_path.iterdir()) == before
+    assert (tmp_path / "notes.txt").read_text() == "keep me"
 
 
 def test_the_students_edition_has_no_solutions_and_no_guide(tmp_path, capsys):
@@ -254,11 +287,14 @@ def test_the_students_edition_has_no_solutions_and_no_guide(tmp_path, capsys):
     assert n_solutions > 0, "the course has solution cells to leave out"
 
 
-def test_a_bad_out_is_one_line_and_exit_1(tmp_path, capsys):
+def test_a_bad_out_is_one_line_and_exit_2(tmp_path, capsys):
     (tmp_path / "notes.txt").write_text("keep me")
-    assert book_tool.main(["--out", str(tmp_path), "--no-pdf"]) == 1
+    assert book_tool.main(["--out", str(tmp_path), "--no-pdf"]) == 2
     err = capsys.readouterr().err
-    assert err.startswith(f"error: --out {tmp_path} exists and is not a book") and err.count("\n") == 1
+    assert (
+        err.startswith(f"error: --out {str(tmp_path)!r} is a folder this builder did not write")
+        and err.count("\n") == 1
+    )
 
 
 def test_a_link_written_for_github_reaches_its_heading(tmp_path):

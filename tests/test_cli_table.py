@@ -152,6 +152,7 @@ ROWS = [
     R([*PDDL, "--out", "{file}"], "--out", "exists and is not a folder"),
     R([*PDDL, "--out", "{repset}"], "--out", "'reproduce'", "choose another folder"),
     R([*PDDL, "--out", "{sweepdir}"], "--out", "holds a sweep"),
+    R([*PDDL, "--out", "{coursed}"], "--out", "holds course", "choose another folder"),
     R([*without(PDDL, "--preconditions"), "--preconditions", "missing.npz", "--out", "o"], "--preconditions",
       "missing.npz"),  # fmt: skip
     R([*without(PDDL, "--preconditions"), "--preconditions", "{file}", "--out", "o"], "--preconditions",
@@ -179,6 +180,7 @@ ROWS = [
     R(["course", "{file}"], "DIR", "exists and is not a folder"),
     R(["course", "{file}/sub"], "DIR", "is a file, not a folder"),
     R(["course", "/proc/c"], "DIR", "'/proc/c'", "cannot write"),
+    R(["course", "{repset}"], "DIR", "holds a result set", "choose another folder"),  # never mixed
     R(["course", "x" * 300], "DIR", "too long"),
     R(["course"], "the following arguments are required: DIR"),
     # -- doctor ------------------------------------------------------------------------------------
@@ -261,6 +263,7 @@ ROWS = [
     R([*SWEEP, "--out", "{file}"], "--out", "exists and is not a folder"),
     R([*SWEEP, "--out", "/proc/s"], "--out", "'/proc/s'", "cannot write"),
     R([*SWEEP, "--out", "{dir}"], "--out", "is not empty and holds no sweep.json"),
+    R([*SWEEP, "--force", "--out", "{dir}"], "--out", "not even with --force"),  # a user's files stay
     R([*SWEEP, "--out", "{repset}"], "--out", "holds the results of another command (MANIFEST.json)"),
     R([*SWEEP, "--out", "{sweepdir}"], "--out", "holds a different sweep", "--force"),
     # -- study run and study report -------------------------------------------------------------------
@@ -290,7 +293,8 @@ ROWS = [
 def _fill(argv: list[str], tmp: Path) -> list[str]:
     names = {"tmp": tmp, "tiny": tmp / "tiny.npz", "file": tmp / "notes.txt", "dir": tmp / "folder",
              "badrow": tmp / "bad.csv", "planset": tmp / "planned", "repset": tmp / "reproduced",
-             "sweepdir": tmp / "swept", "dangling": tmp / "dangling", "thesis": tmp / "thesis.npz",
+             "sweepdir": tmp / "swept", "coursed": tmp / "coursed",
+             "dangling": tmp / "dangling", "thesis": tmp / "thesis.npz",
              "userdir": tmp / "userdir"}  # fmt: skip
     return [a.format(**{k: str(v) for k, v in names.items()}) for a in argv]
 
@@ -324,6 +328,8 @@ def test_a_bad_value_is_one_line_naming_the_flag_the_value_and_the_range(argv, f
     files.write_set(tmp_path / "planned", {"plan.json": b"{}"}, info={"command": "plan"})
     files.write_set(tmp_path / "reproduced", {"actions.json": b"{}"}, info={"command": "reproduce"})
     (tmp_path / "swept").mkdir()
+    (tmp_path / "coursed").mkdir()
+    (tmp_path / "coursed" / ".discrete-actions-course.json").write_text('{"set": "x", "files": {}}')
     (tmp_path / "swept" / "sweep.json").write_text('{"schema": "discrete-actions/sweep/1", "settings": {}}')
     os.symlink("/nonexistent/xx", tmp_path / "dangling")
     (tmp_path / "thesis.npz").write_text("thesis\n")

@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import argparse
 import html
+import json
 import os
 import posixpath
 import re
@@ -378,13 +379,47 @@ def print_pdf(html_path: Path, pdf_path: Path) -> None:
         raise DiscreteActionsError(f"printing asked the network for {left[:3]}")
 
 
+MARKER = ".discrete-actions-book.json"  # the files a book holds, written last: what may be replaced
+
+
+def check_book_out(out: str | os.PathLike) -> Path:
+    """``out`` as a Path the book may be written to, checked before building: a folder that can
+    be created (files.check_out_dir's rules: no dangling link, not the package's folders), not
+    a symbolic link, not the current folder or one of its ancestors, and, if it exists, empty or
+    a book this builder wrote with nothing added (its MARKER lists every file): replacing it
+    never deletes a file of the user's."""
+    from discrete_actions.files import check_out_dir
+
+    value = os.fspath(out)
+    if value.strip() in ("", "."):
+        raise DiscreteActionsError(f"--out {value!r} must name a folder of its own for the book, e.g. build/book")
+    p = check_out_dir(value, "--out")
+    if os.path.islink(p):
+        raise DiscreteActionsError(f"--out {value!r} is a symbolic link: give the folder itself")
+    here = Path.cwd().resolve()
+    if p.resolve() == here or p.resolve() in here.parents or p.resolve() in ROOT.resolve().parents:
+        raise DiscreteActionsError(f"--out {value!r} holds the current folder or the repository: choose a new folder")
+    if p.exists() and any(p.iterdir()):
+        try:
+            listed = set(json.loads((p / MARKER).read_text(encoding="utf-8"))["files"])
+        except (OSError, ValueError, KeyError, TypeError):
+            raise DiscreteActionsError(
+                f"--out {value!r} is a folder this builder did not write ({MARKER} is missing): choose an empty "
+                "or new folder"
+            ) from None
+        present = {str(f.relative_to(p)) for f in p.rglob("*") if not f.is_dir()} - {MARKER}
+        foreign = sorted(present - listed)
+        if foreign:
+            raise DiscreteActionsError(
+                f"--out {value!r} holds {len(foreign)} file(s) the book did not write (e.g. {foreign[0]!r}): "
+                "move them away or choose another folder"
+            )
+    return p
+
+
 def build(out: Path, root: Path = ROOT, pdf: bool = True, student: bool = False) -> list[Page]:
     """Write the book to ``out`` (replaced whole) and return its pages."""
-    out = Path(out)
-    if out.exists() and not out.is_dir():
-        raise DiscreteActionsError(f"--out {out} is a file, not a folder")
-    if out.exists() and not (out / "index.html").exists() and any(out.iterdir()):
-        raise DiscreteActionsError(f"--out {out} exists and is not a book: refusing to replace it")
+    out = check_book_out(out)
     pages_ = pages(root, student)
     targets = {p.source: p.target for p in pages_}
     out.parent.mkdir(parents=True, exist_ok=True)
@@ -420,8 +455,11 @@ def build(out: Path, root: Path = ROOT, pdf: bool = True, student: bool = False)
             print_pdf(tmp / "print.html", tmp / "book.pdf")
             (tmp / "print.html").unlink()  # the PDF is the printable book; the pages stay small
         (tmp / "index.html").write_text(index, encoding="utf-8")
+        written = sorted(str(f.relative_to(tmp)) for f in tmp.rglob("*") if f.is_file())
+        (tmp / MARKER).write_text(json.dumps({"book": TITLE, "files": written}, indent=1) + "\n", encoding="utf-8")
         tmp.chmod(0o755)  # mkdtemp's folder is private; a book is for reading
         if out.exists():
+            check_book_out(out)  # again, just before replacing: nobody added a file meanwhile
             shutil.rmtree(out)
         os.replace(tmp, out)
     finally:
@@ -442,10 +480,19 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--no-pdf", action="store_true", help="skip book.pdf (it needs Debian's chromium)")
     args = parser.parse_args(argv)
     t0 = time.perf_counter()
+    from discrete_actions.files import exit_on_sigterm
+
+    exit_on_sigterm()  # SIGTERM unwinds like Ctrl-C: the staging folder is removed
     try:
         built = build(Path(args.out), pdf=not args.no_pdf, student=args.student)
     except DiscreteActionsError as e:
         print(f"error: {e}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        return 130
+    except OSError as e:  # after the checks: the machine failed (a full disk)
+        print(f"error: cannot write the book: {e}", file=sys.stderr)
         return 1
     out = Path(args.out)
     print(f"{len(built)} pages in {out} ({size(out) / 1e6:.1f} MB) in {time.perf_counter() - t0:.1f} s; "
