@@ -74,6 +74,23 @@ class Precondition:
         """The precondition that always holds (no tree)."""
         return cls(action, (-2,), (0.0,), (-1,), (-1,), (0,), ((0, 0),))
 
+    @classmethod
+    def one_split(cls, action: str, sonar: int | str, metres: float) -> Precondition:
+        """A hand-made one-split rule (section 4's "when does an action have its usual
+        outcome?", written by hand rather than learned): blocked if sonar ``sonar`` (its index,
+        0-6, or its name from ``sonar_names``, e.g. ``"front"``) reads <= ``metres``, else moves.
+        (Named ``one_split`` because ``threshold`` is the field of split ranges.)"""
+        names = sonar_names()
+        if isinstance(sonar, str):
+            short = [n.split(" (")[0] for n in names]
+            if sonar not in names and sonar not in short:
+                raise DiscreteActionsError(f"sonar={sonar!r} is not a sonar; valid: {', '.join(short)}")
+            index = names.index(sonar) if sonar in names else short.index(sonar)
+        else:
+            index = check_int("sonar", sonar, 0, len(names) - 1)
+        metres = check_float("metres", metres, 0.0, 10.0)
+        return cls(action, (index, -2, -2), (metres, 0.0, 0.0), (1, -1, -1), (2, -1, -1), (1, 1, 0))
+
 
 def _data(
     p: Practice, action: str, layouts: np.ndarray | None, target: str = "blocked"

@@ -80,3 +80,20 @@ def test_bad_input_is_a_clear_error():
     with pytest.raises(DiscreteActionsError, match="at least 2 pen layouts"):
         pc.evaluate(planted(layouts=1), "forward", shuffles=9)
     assert pc.Precondition.always("x").allows([0.1] * 7)
+
+
+def test_a_hand_made_one_split_rule():
+    front = pc.sonar_names().index("front (0°)")
+    strict = pc.Precondition.one_split("forward-left", "front", 0.6)
+    assert strict == pc.Precondition.one_split("forward-left", front, 0.6)
+    sonar = np.full(7, 2.0)
+    assert strict.allows(sonar)
+    sonar[front] = 0.6
+    assert strict.predict(sonar) == "blocked"
+    sonar[front], sonar[(front + 1) % 7] = 0.61, 0.1  # another sonar's range is not read
+    assert strict.allows(sonar)
+    assert "blocked if front (0°) <= 0.60 m" in pc.rules_text(strict)
+    with pytest.raises(DiscreteActionsError, match="sonar='nose'"):
+        pc.Precondition.one_split("forward-left", "nose", 0.6)
+    with pytest.raises(DiscreteActionsError, match="metres"):
+        pc.Precondition.one_split("forward-left", front, -1.0)
