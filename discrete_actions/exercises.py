@@ -493,7 +493,8 @@ def root_threshold(pre, metres: object) -> Feedback:
     if pre.left[0] == -1:
         raise DiscreteActionsError(f"the precondition of {pre.action!r} has no split: pick another action")
     return _close(metres, pre.threshold[0], "the root split's range (m)", rel=0.03, abs_=0.01,
-                  hint="Where does the tree first split the front sonar? Read it off the figure; the cell after the check prints the rule.")  # fmt: skip
+                  hint="Where does the tree first split the front sonar? Read it off the figure; "
+                       "the cell after the check prints the rule.")  # fmt: skip
 
 
 def lattice_states(lattice, states: object) -> Feedback:
