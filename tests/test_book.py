@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import html
 import importlib.util
-import os
 import re
 import shutil
 import sys
@@ -23,11 +22,11 @@ from urllib.parse import unquote, urlsplit
 
 import nbformat
 import pytest
+from chromium import CHROMIUM, need_browser
 from nbformat.v4 import new_code_cell, new_markdown_cell, new_notebook
 from PIL import Image
 
 ROOT = Path(__file__).resolve().parents[1]
-CHROMIUM = Path("/usr/bin/chromium")
 MATHML = "http://www.w3.org/1998/Math/MathML"
 
 
@@ -43,24 +42,9 @@ def _tool(name: str):
 book_tool = _tool("build_book")
 
 
-def _need_browser():
-    missing = []
-    if not CHROMIUM.exists():
-        missing.append(f"{CHROMIUM} (apt-get install chromium)")
-    try:
-        import playwright.sync_api  # noqa: F401
-    except ImportError:
-        missing.append("the playwright package (pip install playwright)")
-    if missing:
-        message = "the book's tests need " + " and ".join(missing)
-        if os.environ.get("CI") == "true":
-            pytest.fail(message)
-        pytest.skip(message)
-
-
 @pytest.fixture(scope="module")
 def book(tmp_path_factory) -> Path:
-    _need_browser()
+    need_browser("the book's tests")
     out = tmp_path_factory.mktemp("book") / "book"
     book_tool.build(out)
     return out

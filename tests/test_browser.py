@@ -25,6 +25,7 @@ import time
 from pathlib import Path
 
 import pytest
+from chromium import CHROMIUM, need_browser
 
 from discrete_actions import report, simulation, widgets
 from discrete_actions.experiences import load_shipped
@@ -33,27 +34,11 @@ from discrete_actions.pipeline import Config, Pipeline
 
 ROOT = Path(__file__).resolve().parents[1]
 SHOTS = Path(__file__).resolve().parent / "browser_shots"
-CHROMIUM = Path("/usr/bin/chromium")
 ARGS = [
     "--disable-gpu", "--disable-dev-shm-usage", "--disable-background-networking",
     "--disable-component-update", "--disable-sync", "--no-first-run",
     "--host-resolver-rules=MAP * ~NOTFOUND , EXCLUDE 127.0.0.1",
 ]  # fmt: skip
-
-
-def _need_browser():
-    missing = []
-    if not CHROMIUM.exists():
-        missing.append(f"{CHROMIUM} (apt-get install chromium)")
-    try:
-        import playwright.sync_api  # noqa: F401
-    except ImportError:
-        missing.append("the playwright package (pip install playwright)")
-    if missing:
-        message = "browser tests need " + " and ".join(missing)
-        if os.environ.get("CI") == "true":
-            pytest.fail(message)
-        pytest.skip(message)
 
 
 def _free_port() -> int:
@@ -65,7 +50,7 @@ def _free_port() -> int:
 @pytest.fixture(scope="module")
 def lab(tmp_path_factory):
     """A JupyterLab server on a temporary copy of the notebooks, with its own config."""
-    _need_browser()
+    need_browser("browser tests")
     base = tmp_path_factory.mktemp("lab")
     work = base / "notebooks"
     work.mkdir()
